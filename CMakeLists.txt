@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(morphmap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+option(MM_BUILD_TESTS "Build the test suite" ON)
+option(MM_BUILD_TOOLS "Build the command-line tools (needs OpenImageIO)" ON)
+option(MM_WERROR "Treat warnings in project code as errors" ON)
+
+include(cmake/warnings.cmake)
+
+# The bitstream and decoder layers have no heavy dependencies; everything
+# above them may use GLM, OpenCV and (tools only) OpenImageIO.
+add_subdirectory(bitstream)
+add_subdirectory(decoder)
+
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+add_subdirectory(common)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_subdirectory(scene)
+add_subdirectory(encoder)
+
+if(MM_BUILD_TOOLS)
+  find_package(OpenImageIO REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(tools)
+endif()
+
+if(MM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,27 @@
+// Renders the museum through a pinhole camera by ray casting: one sample per
+// pixel at the pixel centre (point-sampled, as the paper's section 3.3 asks of
+// sources), or K x K box-filtered samples for anti-aliased colour.
+#pragma once
+
+#include "mm/camera.h"
+#include "mm/image.h"
+
+namespace mm::scene {
+
+struct RenderSettings {
+  int width = 640;
+  int height = 360;
+  int supersample = 1;  // K: K x K colour samples per pixel; depth is always at the centre
+  int threads = 0;      // 0: one per hardware thread
+};
+
+struct RenderedFrame {
+  RgbImage color;
+  DepthImage depth;  // planar depth in metres
+};
+
+// Deterministic: the same camera and settings give the same bytes whatever
+// the thread count.
+RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings);
+
+}  // namespace mm::scene

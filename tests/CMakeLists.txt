@@ -1,0 +1,21 @@
+include(GoogleTest)
+
+# mm_add_test(name sources... LIBS libs...): one GoogleTest binary, each of
+# its tests registered with ctest under `labels`.
+function(mm_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE MM_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  mm_project_warnings(${name})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+mm_add_test(camera_test SOURCES camera_test.cpp LIBS mm_common)
+mm_add_test(scene_reprojection_test SOURCES scene_reprojection_test.cpp
+  LIBS mm_scene_writer mm_input)
+mm_add_test(input_reader_test SOURCES input_reader_test.cpp
+  LIBS mm_input mm_imageio nlohmann_json::nlohmann_json)

@@ -1,0 +1,56 @@
+// Reads an input sequence: transforms.json (nerfstudio style) plus the colour
+// and depth images it names. Everything is validated; any problem throws
+// InputError with a message that names the file and, where there is one, the
+// frame, e.g. "scene/transforms.json: frame 3: transform_matrix is singular".
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mm/camera.h"
+#include "mm/image.h"
+
+namespace mm::input {
+
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class DepthKind { planar, ray };
+
+struct FrameInfo {
+  std::filesystem::path image_path;  // resolved against the json's directory
+  std::filesystem::path depth_path;
+  Camera camera;
+  int lattice_col = -1;  // from "lattice_index": [col, row], for 2D lattices
+  int lattice_row = -1;
+};
+
+struct SequenceInfo {
+  std::filesystem::path json_path;
+  int width = 0;
+  int height = 0;
+  DepthKind depth_kind = DepthKind::planar;
+  // Depths beyond `far` (and 0, and inf) are background; +inf when not given.
+  double far = std::numeric_limits<double>::infinity();
+  double depth_scale = 1.0;  // metres per unit of the depth file (16-bit PNG needs it)
+  std::vector<FrameInfo> frames;
+};
+
+struct FrameData {
+  RgbImage color;
+  DepthImage depth;  // planar depth; background is kSkyDepth (+inf)
+};
+
+// Parses and validates transforms.json only; images are read per frame.
+SequenceInfo read_sequence(const std::filesystem::path& transforms_json);
+
+// Reads and validates frame `index`'s colour and depth.
+FrameData load_frame(const SequenceInfo& sequence, std::size_t index);
+
+}  // namespace mm::input

@@ -1,0 +1,97 @@
+// mmscene: renders the built-in museum scene along a camera path, writing the
+// input format mmenc reads (transforms.json + PNG colour + EXR depth).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "common/cli_util.h"
+#include "scene_writer/scene_writer.h"
+
+namespace {
+
+// The most square factorisation cols x rows = n with cols >= rows.
+mm::scene::LatticeSize square_lattice(int n) {
+  int rows = 1;
+  for (int r = 1; r * r <= n; ++r)
+    if (n % r == 0) rows = r;
+  return {n / rows, rows};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mmscene: render the built-in museum scene (deterministic ray caster, diffuse shading)\n"
+      "along a camera path. Writes DIR/transforms.json (nerfstudio style, camera-to-world,\n"
+      "OpenGL axes, planar depth), DIR/images/*.png (8-bit sRGB) and DIR/depth/*.exr (float Z).",
+      "mmscene"};
+  std::string path_name = "orbit", size_text = "640x360", grid_text, out_dir;
+  int frames = 60, supersample = 1, threads = 0;
+  app.add_option("--path", path_name, "Camera path: slide, orbit, dolly, pan, static, grid")
+      ->capture_default_str();
+  app.add_option("--frames", frames, "Number of frames (grid: cols*rows)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--size", size_text, "Frame size WxH")->capture_default_str();
+  app.add_option("--supersample", supersample,
+                 "K: K x K colour samples per pixel, box-filtered (depth stays at the pixel centre)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  app.add_option("--grid", grid_text,
+                 "Lattice COLSxROWS for --path grid (default: most square for --frames)");
+  app.add_option("--threads", threads, "Render threads (0: all cores)")->capture_default_str();
+  app.add_option("-o,--output", out_dir, "Output directory (created if missing)")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  const auto kind = mm::scene::parse_path_kind(path_name);
+  if (!kind) {
+    std::fprintf(stderr, "mmscene: unknown --path '%s' (slide, orbit, dolly, pan, static, grid)\n",
+                 path_name.c_str());
+    return 2;
+  }
+  const auto size = mm::cli::parse_size(size_text, 16384);
+  if (!size) {
+    std::fprintf(stderr, "mmscene: --size '%s' is not WxH with 1 <= W,H <= 16384\n", size_text.c_str());
+    return 2;
+  }
+  mm::scene::SequenceSettings settings;
+  settings.path = *kind;
+  settings.frames = frames;
+  settings.render = {size->a, size->b, supersample, threads};
+  if (*kind == mm::scene::PathKind::grid) {
+    if (!grid_text.empty()) {
+      const auto g = mm::cli::parse_size(grid_text, 4096);
+      if (!g) {
+        std::fprintf(stderr, "mmscene: --grid '%s' is not COLSxROWS\n", grid_text.c_str());
+        return 2;
+      }
+      settings.lattice = {g->a, g->b};
+      settings.frames = g->a * g->b;
+    } else {
+      settings.lattice = square_lattice(frames);
+    }
+  } else if (!grid_text.empty()) {
+    std::fprintf(stderr, "mmscene: --grid applies only to --path grid\n");
+    return 2;
+  }
+
+  mm::cli::Progress bar("mmscene", isatty(STDERR_FILENO) != 0);
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    mm::scene::write_sequence(out_dir, settings, [&](int done, int total) { bar.update(done, total); });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmscene: %s\n", e.what());
+    return 1;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "mmscene: %s path, %d frames at %dx%d (supersample %d) -> %s/transforms.json in %.2f s (%.1f "
+      "ms/frame)\n",
+      path_name.c_str(), settings.frames, size->a, size->b, supersample, out_dir.c_str(), seconds,
+      1000.0 * seconds / settings.frames);
+  return 0;
+}

@@ -1,0 +1,79 @@
+#include "scene_writer/scene_writer.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "io/image_io.h"
+
+namespace mm::scene {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string frame_name(int i, const char* ext) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%05d.%s", i, ext);
+  return buf;
+}
+
+// nerfstudio writes transform_matrix as a list of rows; GLM is column-major.
+nlohmann::json rows_of(const glm::dmat4& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({m[0][r], m[1][r], m[2][r], m[3][r]});
+  return rows;
+}
+
+}  // namespace
+
+void write_sequence(const fs::path& dir, const SequenceSettings& s, const ProgressFn& progress) {
+  const std::vector<PathFrame> path = make_camera_path(s.path, s.frames, s.lattice);
+  fs::create_directories(dir / "images");
+  fs::create_directories(dir / "depth");
+  // A stale transforms.json would describe frames we are about to replace.
+  fs::remove(dir / "transforms.json");
+
+  Camera cam;
+  cam.k = default_intrinsics(s.render.width, s.render.height);
+  nlohmann::json frames = nlohmann::json::array();
+  for (int i = 0; i < s.frames; ++i) {
+    cam.cam_to_world = path[size_t(i)].cam_to_world;
+    const RenderedFrame f = render_museum(cam, s.render);
+    const std::string image = "images/" + frame_name(i, "png");
+    const std::string depth = "depth/" + frame_name(i, "exr");
+    io::write_png(dir / image, f.color);
+    io::write_depth_exr(dir / depth, f.depth);
+    nlohmann::json entry = {
+        {"file_path", image}, {"depth_file_path", depth}, {"transform_matrix", rows_of(cam.cam_to_world)}};
+    if (s.path == PathKind::grid)
+      entry["lattice_index"] = {path[size_t(i)].lattice_col, path[size_t(i)].lattice_row};
+    frames.push_back(std::move(entry));
+    if (progress) progress(i + 1, s.frames);
+  }
+
+  nlohmann::json doc = {
+      {"camera_model", "OPENCV"},
+      {"fl_x", cam.k.fx},
+      {"fl_y", cam.k.fy},
+      {"cx", cam.k.cx},
+      {"cy", cam.k.cy},
+      {"w", s.render.width},
+      {"h", s.render.height},
+      {"k1", 0.0},
+      {"k2", 0.0},
+      {"p1", 0.0},
+      {"p2", 0.0},
+      {"depth_kind", "planar"},
+      {"depth_unit_scale_factor", 1.0},
+      {"mm_scene",
+       {{"generator", "mmscene"},
+        {"scene", "museum"},
+        {"path", path_kind_name(s.path)},
+        {"supersample", s.render.supersample}}},
+      {"frames", std::move(frames)},
+  };
+  if (s.path == PathKind::grid) doc["mm_scene"]["lattice"] = {s.lattice.cols, s.lattice.rows};
+  io::write_text_file(dir / "transforms.json", doc.dump(2) + "\n");
+}
+
+}  // namespace mm::scene
