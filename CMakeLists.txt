@@ -22,12 +22,12 @@ include(cmake/warnings.cmake)
 
 # The bitstream and decoder layers have no heavy dependencies; everything
 # above them may use GLM, OpenCV and (tools only) OpenImageIO.
-add_subdirectory(bitstream)
-add_subdirectory(decoder)
-
 find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 add_subdirectory(common)
+add_subdirectory(bitstream)
+add_subdirectory(decoder)
+
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_subdirectory(scene)
 add_subdirectory(encoder)
@@ -38,6 +38,8 @@ if(MM_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   add_subdirectory(tools)
 endif()
+
+add_subdirectory(bench)
 
 if(MM_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,8 @@
-# Plain data types shared by the scene renderer, the encoder and the tools:
-# images, depth maps and pinhole cameras. Header-only; needs only GLM.
+# Plain data types shared across layers. mm_image (images and depth maps) has
+# no dependencies, so even the decoder may use it; mm_common adds the pinhole
+# camera convention, which needs GLM.
+add_library(mm_image INTERFACE)
+target_include_directories(mm_image INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 add_library(mm_common INTERFACE)
-target_include_directories(mm_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mm_common INTERFACE glm::glm)
+target_link_libraries(mm_common INTERFACE mm_image glm::glm)

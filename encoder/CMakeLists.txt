@@ -1,3 +1,13 @@
-# The encoder library (issue 3 onwards): GLM camera maths, OpenCV metrics.
-add_library(mm_encoder INTERFACE)
-target_link_libraries(mm_encoder INTERFACE mm_common mm_bitstream)
+# The encoder library: correspondence (GLM camera maths), quadtree,
+# trajectory fit, visible priority, reference modes and metrics (OpenCV).
+add_library(mm_encoder STATIC
+  src/arc_encoder.cpp
+  src/correspondence.cpp
+  src/metrics.cpp
+  src/priority.cpp
+  src/quadtree.cpp
+  src/reference.cpp
+  src/trajectory_fit.cpp)
+target_include_directories(mm_encoder PUBLIC include PRIVATE src)
+target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_decoder opencv_core opencv_imgproc)
+mm_project_warnings(mm_encoder)

@@ -19,3 +19,4 @@ mm_add_test(scene_reprojection_test SOURCES scene_reprojection_test.cpp
   LIBS mm_scene_writer mm_input)
 mm_add_test(input_reader_test SOURCES input_reader_test.cpp
   LIBS mm_input mm_imageio nlohmann_json::nlohmann_json)
+mm_add_test(metrics_test SOURCES metrics_test.cpp LIBS mm_encoder)

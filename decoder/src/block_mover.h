@@ -1,0 +1,40 @@
+// Moves a face's blocks to their positions at the frame's parameters and
+// splats their pixels onto the canvas, in list order (spec.md 5.1-5.3).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "canvas.h"
+#include "mm/bitstream/syntax.h"
+#include "mm/image.h"
+
+namespace mm::dec {
+
+enum class Resampling {
+  nearest,   // each block lands on whole pixels, as in the paper
+  bilinear,  // each pixel is resampled at the block's 1/16 px position
+};
+
+// Per source of a face: where along its trajectories (s, in 1/65536) and how
+// much its samples weigh when blended (1/256).
+struct SourceParams {
+  std::uint32_t s = 0;
+  std::uint32_t weight = 0;
+};
+
+struct FrameParams {
+  SourceParams sources[3];
+};
+
+// An arc's sources at t = T / 65536: source 0 moves by s = T, source 1 by
+// s = 65536 - T; the weights follow t, never reaching 0 so a pixel seen by
+// only one source keeps a weight.
+FrameParams arc_params(std::uint32_t t);
+
+// Splats every block; blocks naming a source outside `sources` are skipped
+// (the parser rejects such streams first).
+void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
+                 Resampling resampling, DepthOrder order, Canvas& canvas);
+
+}  // namespace mm::dec

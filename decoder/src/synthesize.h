@@ -1,0 +1,36 @@
+// One in-between frame from a face's blocks and its source keyframes: move
+// the blocks, resolve the blend, fill the holes (spec.md section 5).
+#pragma once
+
+#include <cstddef>
+#include <span>
+
+#include "block_mover.h"
+#include "canvas.h"
+#include "hole_fill.h"
+
+namespace mm::dec {
+
+struct SynthesisOptions {
+  Resampling resampling = Resampling::nearest;
+  DepthOrder order = DepthOrder::painter;  // zbuffer only for the encoder's checks
+  bool fill = true;
+};
+
+struct SynthesisStats {
+  std::size_t blocks = 0;
+  std::size_t uncovered = 0;  // before the fill
+  bool copied = false;        // a face without blocks: source 0 as it is
+  FillStats fill;
+};
+
+// Reusable state, so decoding a sequence allocates only for its first frame.
+struct SynthesisScratch {
+  Canvas canvas;
+};
+
+SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const> sources,
+                          const FrameParams& params, const SynthesisOptions& options,
+                          SynthesisScratch& scratch, RgbImage& out);
+
+}  // namespace mm::dec

@@ -1,0 +1,47 @@
+// Encodes one arc: two keyframes and the cameras of the frames between them
+// become one block list (both sources, back to front) and a t per frame.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mm/bitstream/syntax.h"
+#include "mm/enc/source.h"
+
+namespace mm::enc {
+
+struct ArcSettings {
+  double threshold_px = 1.0;  // quadtree: largest displacement spread inside a block
+  int max_block_log2 = 5;     // 32 x 32 roots
+  // A quadratic term is added to a block only where the linear trajectory
+  // misses the exact positions by more than this.
+  double quadratic_tolerance_px = 0.25;
+  bool allow_quadratic = true;
+  // Check the drawing order against a Z-buffer in every in-between camera.
+  bool check_priority = true;
+};
+
+struct ArcStats {
+  std::size_t blocks[2] = {0, 0};  // per source
+  std::size_t quadratic_blocks = 0;
+  std::size_t pixels = 0;  // source pixels covered by blocks, both sources
+  double blocks_per_pixel() const { return pixels ? double(blocks[0] + blocks[1]) / double(pixels) : 0.0; }
+  // Largest distance between a block's fitted trajectory and its mean exact
+  // displacement over the in-between frames (before quantisation), px.
+  double max_fit_error_px = 0;
+  bool still = false;  // every camera equal: no blocks at all
+  // Pixels, summed over the in-between frames, where the order shows another
+  // surface than a Z-buffer in that frame's camera would (see priority.h).
+  std::size_t priority_violations = 0;
+};
+
+struct ArcEncoding {
+  bs::Face face;
+  std::vector<std::uint32_t> t;  // per in-between frame, in 1/65536
+  ArcStats stats;
+};
+
+ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vector<Camera>& inbetween,
+                       const ArcSettings& settings);
+
+}  // namespace mm::enc
