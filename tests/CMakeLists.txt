@@ -20,3 +20,6 @@ mm_add_test(scene_reprojection_test SOURCES scene_reprojection_test.cpp
 mm_add_test(input_reader_test SOURCES input_reader_test.cpp
   LIBS mm_input mm_imageio nlohmann_json::nlohmann_json)
 mm_add_test(metrics_test SOURCES metrics_test.cpp LIBS mm_encoder)
+mm_add_test(core_scene_test SOURCES core_scene_test.cpp LIBS mm_encoder mm_decoder mm_scene)
+target_include_directories(core_scene_test PRIVATE support)
+mm_add_test(decoder_core_test SOURCES decoder_core_test.cpp LIBS mm_decoder)

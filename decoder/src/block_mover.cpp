@@ -35,44 +35,49 @@ Placement place(const bs::Block& b, const RgbImage& src, std::uint32_t s) {
   return p;
 }
 
-void splat_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, std::uint32_t weight,
-                   DepthOrder order, Canvas& canvas) {
-  // Clip the destination rectangle to the frame, in 64 bits: a stream may
-  // carry displacements far outside it.
-  const std::int64_t x0 = std::max<std::int64_t>(std::int64_t(p.src_x0) + p.dx, 0);
-  const std::int64_t y0 = std::max<std::int64_t>(std::int64_t(p.src_y0) + p.dy, 0);
-  const std::int64_t x1 = std::min<std::int64_t>(std::int64_t(p.src_x1) + p.dx, canvas.width());
-  const std::int64_t y1 = std::min<std::int64_t>(std::int64_t(p.src_y1) + p.dy, canvas.height());
-  for (std::int64_t y = y0; y < y1; ++y) {
-    const std::uint8_t* row = src.at(int(p.src_x0 + (x0 - p.src_x0 - p.dx)), int(y - p.dy));
-    for (std::int64_t x = x0; x < x1; ++x, row += 3)
-      canvas.splat(int(x), int(y), row, weight, b.disparity, order);
-  }
+struct Rect {
+  std::int64_t x0, y0, x1, y1;
+  bool empty() const { return x0 >= x1 || y0 >= y1; }
+};
+
+// The block's destination clipped to the frame, in 64 bits: a stream may
+// carry displacements far outside it.
+Rect destination(const Placement& p, const Canvas& canvas) {
+  return {std::max<std::int64_t>(std::int64_t(p.src_x0) + p.dx, 0),
+          std::max<std::int64_t>(std::int64_t(p.src_y0) + p.dy, 0),
+          std::min<std::int64_t>(std::int64_t(p.src_x1) + p.dx, canvas.width()),
+          std::min<std::int64_t>(std::int64_t(p.src_y1) + p.dy, canvas.height())};
 }
 
-void splat_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, std::uint32_t weight,
-                    DepthOrder order, Canvas& canvas) {
+void draw_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, Canvas& canvas) {
+  const Rect r = destination(p, canvas);
+  if (r.empty()) return;
+  for (std::int64_t y = r.y0; y < r.y1; ++y)
+    canvas.put_run(b.source, int(r.x0), int(y), int(r.x1 - r.x0), src.at(int(r.x0 - p.dx), int(y - p.dy)),
+                   b.disparity);
+}
+
+void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, Canvas& canvas) {
+  const Rect r = destination(p, canvas);
+  if (r.empty()) return;
   // Destination pixel X samples the source at X - dx - e/16: between pixel
   // X - dx and its neighbour on the side the remainder points away from.
   const int nx = p.ex > 0 ? -1 : 1, ny = p.ey > 0 ? -1 : 1;
   const std::uint32_t fx = std::uint32_t(p.ex < 0 ? -p.ex : p.ex),
                       fy = std::uint32_t(p.ey < 0 ? -p.ey : p.ey);
   const std::uint32_t w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
-  const std::int64_t x0 = std::max<std::int64_t>(std::int64_t(p.src_x0) + p.dx, 0);
-  const std::int64_t y0 = std::max<std::int64_t>(std::int64_t(p.src_y0) + p.dy, 0);
-  const std::int64_t x1 = std::min<std::int64_t>(std::int64_t(p.src_x1) + p.dx, canvas.width());
-  const std::int64_t y1 = std::min<std::int64_t>(std::int64_t(p.src_y1) + p.dy, canvas.height());
-  for (std::int64_t y = y0; y < y1; ++y) {
+  std::uint8_t row[3 << 8];  // a block row is at most 256 pixels (size_log2 <= 8)
+  for (std::int64_t y = r.y0; y < r.y1; ++y) {
     const int sy = int(y - p.dy), sy2 = std::clamp(sy + ny, 0, src.height - 1);
-    for (std::int64_t x = x0; x < x1; ++x) {
+    std::uint8_t* o = row;
+    for (std::int64_t x = r.x0; x < r.x1; ++x, o += 3) {
       const int sx = int(x - p.dx), sx2 = std::clamp(sx + nx, 0, src.width - 1);
       const std::uint8_t *a = src.at(sx, sy), *bb = src.at(sx2, sy), *c = src.at(sx, sy2),
                          *d = src.at(sx2, sy2);
-      std::uint8_t rgb[3];
       for (int k = 0; k < 3; ++k)
-        rgb[k] = std::uint8_t((w00 * a[k] + w10 * bb[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
-      canvas.splat(int(x), int(y), rgb, weight, b.disparity, order);
+        o[k] = std::uint8_t((w00 * a[k] + w10 * bb[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
     }
+    canvas.put_run(b.source, int(r.x0), int(y), int(r.x1 - r.x0), row, b.disparity);
   }
 }
 
@@ -87,17 +92,17 @@ FrameParams arc_params(std::uint32_t t) {
 }
 
 void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
-                 Resampling resampling, DepthOrder order, Canvas& canvas) {
+                 Resampling resampling, Canvas& canvas) {
   for (const bs::Block& b : face.blocks) {
-    if (b.source >= sources.size() || b.source >= 3) continue;
+    if (b.source >= sources.size() || b.source >= canvas.sources() || b.size_log2 > 8) continue;
     const RgbImage& src = *sources[b.source];
     if (b.x >= src.width || b.y >= src.height) continue;
     const SourceParams& sp = params.sources[b.source];
     const Placement p = place(b, src, sp.s);
     if (resampling == Resampling::bilinear && (p.ex != 0 || p.ey != 0))
-      splat_bilinear(b, p, src, sp.weight, order, canvas);
+      draw_bilinear(b, p, src, canvas);
     else
-      splat_nearest(b, p, src, sp.weight, order, canvas);
+      draw_nearest(b, p, src, canvas);
   }
 }
 

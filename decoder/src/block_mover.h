@@ -1,5 +1,5 @@
 // Moves a face's blocks to their positions at the frame's parameters and
-// splats their pixels onto the canvas, in list order (spec.md 5.1-5.3).
+// draws their pixels into the canvas, in list order (spec.md 5.1-5.3).
 #pragma once
 
 #include <cstdint>
@@ -32,9 +32,9 @@ struct FrameParams {
 // only one source keeps a weight.
 FrameParams arc_params(std::uint32_t t);
 
-// Splats every block; blocks naming a source outside `sources` are skipped
-// (the parser rejects such streams first).
+// Draws every block into its source's layer; blocks naming a source outside
+// `sources` are skipped (the parser rejects such streams first).
 void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
-                 Resampling resampling, DepthOrder order, Canvas& canvas);
+                 Resampling resampling, Canvas& canvas);
 
 }  // namespace mm::dec

@@ -1,34 +1,126 @@
 #include "canvas.h"
 
-#include <algorithm>
-
 namespace mm::dec {
 
-void Canvas::reset(int width, int height) {
+void Canvas::reset(int width, int height, int sources) {
   width_ = width;
   height_ = height;
+  sources_ = sources;
   const std::size_t n = std::size_t(width) * std::size_t(height);
-  // assign() keeps capacity, so steady-state decoding does not allocate.
-  sum_.assign(n * 3, 0);
-  weight_.assign(n, 0);
-  label_.assign(n, 0);
-  covered_.assign(n, 0);
+  // resize() keeps capacity, so steady-state decoding does not allocate;
+  // only coverage needs clearing, colours and labels are written before use.
+  for (int s = 0; s < sources; ++s) {
+    Layer& l = layers_[s];
+    l.rgb.resize(n * 3);
+    l.label.resize(n);
+    l.covered.assign(n, 0);
+  }
+  coverage_.resize(n);
+  labels_.resize(n);
 }
 
-std::size_t Canvas::resolve(RgbImage& out) const {
-  if (out.width != width_ || out.height != height_) out = RgbImage(width_, height_);
+namespace {
+
+// Raw views of the canvas: byte stores alias everything, so going through the
+// vectors would make the compiler reload every pointer after each store.
+struct LayerView {
+  const std::uint8_t* rgb;
+  const std::uint16_t* label;
+  const std::uint8_t* covered;
+};
+
+// The common case, an arc: the same rule as the general loop below, written
+// without branches so the compiler can keep it in registers. The weights of
+// both sources sum to 256.
+std::size_t resolve_two(const LayerView& a, const LayerView& b, std::uint32_t wa, std::uint32_t wb,
+                        std::size_t n, std::uint8_t* __restrict dst, std::uint8_t* __restrict coverage,
+                        std::uint16_t* __restrict labels) {
   std::size_t uncovered = 0;
-  const std::size_t n = covered_.size();
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint8_t* px = &out.pixels[i * 3];
-    if (!covered_[i]) {
+    const std::uint32_t ca = a.covered[i], cb = b.covered[i];
+    const std::uint32_t la = a.label[i], lb = b.label[i];
+    const std::uint32_t hi = la > lb ? la : lb, lo = la > lb ? lb : la;
+    const bool blend = (ca & cb) && hi - lo <= (hi >> 4) + 16;
+    const bool take_b = cb && (!ca || lb > la);
+    const std::uint8_t* pa = a.rgb + i * 3;
+    const std::uint8_t* pb = b.rgb + i * 3;
+    const std::uint8_t* pick = take_b ? pb : pa;
+    const std::uint32_t keep = (ca | cb) ? 0xFF : 0;
+    std::uint8_t* px = dst + i * 3;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t mixed = (wa * pa[c] + wb * pb[c] + 128) >> 8;
+      px[c] = std::uint8_t((blend ? mixed : pick[c]) & keep);
+    }
+    coverage[i] = std::uint8_t(ca | cb);
+    labels[i] = std::uint16_t(keep ? (take_b ? lb : la) : 0);
+    uncovered += 1 - (ca | cb);
+  }
+  return uncovered;
+}
+
+}  // namespace
+
+std::size_t Canvas::resolve(const std::uint32_t* weights, RgbImage& out) {
+  if (out.width != width_ || out.height != height_) out = RgbImage(width_, height_);
+  const std::size_t n = std::size_t(width_) * std::size_t(height_);
+  if (sources_ == 2 && weights[0] + weights[1] == 256) {
+    const LayerView a{layers_[0].rgb.data(), layers_[0].label.data(), layers_[0].covered.data()};
+    const LayerView b{layers_[1].rgb.data(), layers_[1].label.data(), layers_[1].covered.data()};
+    return resolve_two(a, b, weights[0], weights[1], n, out.pixels.data(), coverage_.data(), labels_.data());
+  }
+  LayerView view[kMaxSources];
+  std::uint32_t w[kMaxSources];
+  for (int s = 0; s < sources_; ++s) {
+    view[s] = {layers_[s].rgb.data(), layers_[s].label.data(), layers_[s].covered.data()};
+    w[s] = weights[s];
+  }
+  const int sources = sources_;
+  std::uint8_t* const dst = out.pixels.data();
+  std::uint8_t* const coverage = coverage_.data();
+  std::uint16_t* const labels = labels_.data();
+  std::size_t uncovered = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    // The nearest surface any layer shows here; ties go to the lower source.
+    int nearest = -1;
+    std::uint16_t label = 0;
+    for (int s = 0; s < sources; ++s)
+      if (view[s].covered[i] && (nearest < 0 || view[s].label[i] > label)) {
+        nearest = s;
+        label = view[s].label[i];
+      }
+    std::uint8_t* px = dst + i * 3;
+    coverage[i] = nearest >= 0;
+    labels[i] = label;
+    if (nearest < 0) {
       px[0] = px[1] = px[2] = 0;
       ++uncovered;
       continue;
     }
-    // A sum of w * colour with colour <= 255 divided by the sum of w is <= 255.
-    const std::uint32_t w = weight_[i], half = w / 2;
-    for (int c = 0; c < 3; ++c) px[c] = std::uint8_t((sum_[i * 3 + std::size_t(c)] + half) / w);
+    std::uint32_t sum0 = 0, sum1 = 0, sum2 = 0, total = 0;
+    int participants = 0;
+    for (int s = 0; s < sources; ++s) {
+      if (!view[s].covered[i] || !same_surface(view[s].label[i], label)) continue;
+      const std::uint8_t* c = view[s].rgb + i * 3;
+      sum0 += w[s] * c[0];
+      sum1 += w[s] * c[1];
+      sum2 += w[s] * c[2];
+      total += w[s];
+      ++participants;
+    }
+    if (participants == 1) {
+      const std::uint8_t* c = view[nearest].rgb + i * 3;
+      px[0] = c[0];
+      px[1] = c[1];
+      px[2] = c[2];
+    } else if (total == 256) {  // all sources of a face: the weights sum to one
+      px[0] = std::uint8_t((sum0 + 128) >> 8);
+      px[1] = std::uint8_t((sum1 + 128) >> 8);
+      px[2] = std::uint8_t((sum2 + 128) >> 8);
+    } else {
+      px[0] = std::uint8_t((sum0 + total / 2) / total);
+      px[1] = std::uint8_t((sum1 + total / 2) / total);
+      px[2] = std::uint8_t((sum2 + total / 2) / total);
+    }
   }
   return uncovered;
 }

@@ -1,9 +1,14 @@
-// The frame being composited: per pixel a weighted colour sum, the weight, a
-// disparity label and whether anything has landed there (the coverage mask).
-// spec.md 5.3 defines the splat rule this implements.
+// The frame being composited, as one layer per source (spec.md 5.3). Each
+// source's blocks are drawn into its own layer in list order, later blocks
+// over earlier ones, so drawing a block row is a plain copy. The layers are
+// then merged per pixel: where several sources see one surface their colours
+// blend by weight; otherwise the nearest surface wins, which is how a pixel
+// hidden from one source is taken from the source that sees it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "mm/image.h"
@@ -17,65 +22,56 @@ inline bool same_surface(std::uint16_t a, std::uint16_t b) {
   return hi - lo <= (hi >> 4) + 16;
 }
 
-enum class DepthOrder {
-  painter,  // later splats win unless on the same surface (the codec)
-  zbuffer,  // nearer splats win (reference modes and the priority check)
+inline constexpr int kMaxSources = 3;
+
+struct Layer {
+  std::vector<std::uint8_t> rgb;
+  std::vector<std::uint16_t> label;
+  std::vector<std::uint8_t> covered;
 };
 
 class Canvas {
  public:
-  void reset(int width, int height);
+  void reset(int width, int height, int sources);
   int width() const { return width_; }
   int height() const { return height_; }
+  int sources() const { return sources_; }
 
-  // Adds one sample; the caller has clipped (x, y) to the frame.
-  void splat(int x, int y, const std::uint8_t* rgb, std::uint32_t weight, std::uint16_t disparity,
-             DepthOrder order = DepthOrder::painter) {
+  // Overwrites `n` pixels of a row of layer `s` from (x, y); the caller has
+  // clipped the run to the frame.
+  void put_run(int s, int x, int y, int n, const std::uint8_t* rgb, std::uint16_t label) {
     const std::size_t i = std::size_t(y) * std::size_t(width_) + std::size_t(x);
-    if (covered_[i]) {
-      if (same_surface(disparity, label_[i])) {
-        accumulate(i, rgb, weight);
-        if (disparity > label_[i]) label_[i] = disparity;
-        return;
-      }
-      if (order == DepthOrder::zbuffer && disparity < label_[i]) return;
-    }
-    covered_[i] = 1;
-    label_[i] = disparity;
-    sum_[i * 3 + 0] = rgb[0] * weight;
-    sum_[i * 3 + 1] = rgb[1] * weight;
-    sum_[i * 3 + 2] = rgb[2] * weight;
-    weight_[i] = weight;
+    Layer& l = layers_[std::size_t(s)];
+    std::memcpy(&l.rgb[i * 3], rgb, std::size_t(n) * 3);
+    for (int k = 0; k < n; ++k) l.label[i + std::size_t(k)] = label;
+    std::memset(&l.covered[i], 1, std::size_t(n));
   }
 
-  // Rounds each covered pixel's weighted mean into `out`; uncovered pixels
-  // are left black. Returns the number of uncovered pixels.
-  std::size_t resolve(RgbImage& out) const;
+  // One pixel of layer `s`, kept only if nothing nearer is there already (a
+  // Z-buffer; used by the reference renderers, never by the decoder).
+  void put_nearest(int s, int x, int y, const std::uint8_t* rgb, std::uint16_t label) {
+    const std::size_t i = std::size_t(y) * std::size_t(width_) + std::size_t(x);
+    Layer& l = layers_[std::size_t(s)];
+    if (l.covered[i] && l.label[i] >= label) return;
+    std::memcpy(&l.rgb[i * 3], rgb, 3);
+    l.label[i] = label;
+    l.covered[i] = 1;
+  }
 
-  const std::vector<std::uint8_t>& coverage() const { return covered_; }
-  const std::vector<std::uint16_t>& labels() const { return label_; }
-  // The hole fill extends coverage and labels in place after resolve().
-  std::vector<std::uint8_t>& coverage() { return covered_; }
-  std::vector<std::uint16_t>& labels() { return label_; }
+  // Merges the layers into `out` with per-source weights (1/256 each),
+  // leaving the merged coverage and labels for the hole fill. Uncovered
+  // pixels are black. Returns the number of uncovered pixels.
+  std::size_t resolve(const std::uint32_t* weights, RgbImage& out);
+
+  std::vector<std::uint8_t>& coverage() { return coverage_; }
+  std::vector<std::uint16_t>& labels() { return labels_; }
+  const Layer& layer(int s) const { return layers_[std::size_t(s)]; }
 
  private:
-  // Caps the weight so the colour sums (<= 255 * weight) stay inside 32 bits
-  // whatever a stream does; spec.md 5.3 states the cap.
-  static constexpr std::uint32_t kMaxWeight = 1u << 24;
-
-  void accumulate(std::size_t i, const std::uint8_t* rgb, std::uint32_t weight) {
-    if (weight_[i] + weight > kMaxWeight) return;
-    sum_[i * 3 + 0] += rgb[0] * weight;
-    sum_[i * 3 + 1] += rgb[1] * weight;
-    sum_[i * 3 + 2] += rgb[2] * weight;
-    weight_[i] += weight;
-  }
-
-  int width_ = 0, height_ = 0;
-  std::vector<std::uint32_t> sum_;
-  std::vector<std::uint32_t> weight_;
-  std::vector<std::uint16_t> label_;
-  std::vector<std::uint8_t> covered_;
+  int width_ = 0, height_ = 0, sources_ = 0;
+  Layer layers_[kMaxSources];
+  std::vector<std::uint8_t> coverage_;
+  std::vector<std::uint16_t> labels_;
 };
 
 }  // namespace mm::dec

@@ -1,9 +1,10 @@
-// Fills the pixels no block reached (spec.md 5.4). Each round fills every
-// uncovered pixel that touches a covered one, from its covered 8-neighbours,
-// taking only the farthest surface among them: cracks between blocks of one
-// surface close with that surface, and disocclusions fill from the
-// background, never by smearing the occluder. A round sees only pixels
-// covered before it began, so the result does not depend on scan order.
+// Fills the pixels no block reached (spec.md 5.4). Each uncovered pixel looks
+// along its row and column for the nearest covered pixel in each of the four
+// directions, keeps only those on the farthest surface among them, and takes
+// their inverse-distance-weighted mean. Cracks between blocks of one surface
+// close with that surface; disocclusions fill from the background side,
+// never by smearing the occluder across them. Pixels that see no covered
+// pixel in any direction wait for a further pass over the filled frame.
 #pragma once
 
 #include <cstddef>
@@ -16,7 +17,7 @@ namespace mm::dec {
 
 struct FillStats {
   std::size_t holes = 0;   // uncovered pixels before the fill
-  std::size_t rounds = 0;  // 0 when there was nothing to fill
+  std::size_t rounds = 0;  // passes made; 0 when there was nothing to fill
 };
 
 // `coverage` and `labels` (one per pixel) are updated as pixels are filled.

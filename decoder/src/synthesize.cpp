@@ -1,5 +1,7 @@
 #include "synthesize.h"
 
+#include <algorithm>
+
 namespace mm::dec {
 
 SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const> sources,
@@ -15,9 +17,12 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
     return stats;
   }
   Canvas& canvas = scratch.canvas;
-  canvas.reset(sources[0]->width, sources[0]->height);
-  move_blocks(face, sources, params, options.resampling, options.order, canvas);
-  stats.uncovered = canvas.resolve(out);
+  const int layers = int(std::min<std::size_t>(sources.size(), kMaxSources));
+  canvas.reset(sources[0]->width, sources[0]->height, layers);
+  move_blocks(face, sources, params, options.resampling, canvas);
+  std::uint32_t weights[kMaxSources];
+  for (int s = 0; s < kMaxSources; ++s) weights[s] = params.sources[s].weight;
+  stats.uncovered = canvas.resolve(weights, out);
   if (options.fill && stats.uncovered > 0) {
     stats.fill = fill_holes(out, canvas.coverage(), canvas.labels());
   }

@@ -13,7 +13,6 @@ namespace mm::dec {
 
 struct SynthesisOptions {
   Resampling resampling = Resampling::nearest;
-  DepthOrder order = DepthOrder::painter;  // zbuffer only for the encoder's checks
   bool fill = true;
 };
 

@@ -20,9 +20,11 @@ std::uint16_t label_of(double depth, double nearest) {
   return std::uint16_t(std::lround(std::clamp(nearest / depth, 0.0, 1.0) * 65535.0));
 }
 
-ReferenceResult finish(dec::Canvas& canvas) {
+ReferenceResult finish(dec::Canvas& canvas, std::uint32_t t) {
+  const dec::FrameParams params = dec::arc_params(t);
+  const std::uint32_t weights[dec::kMaxSources] = {params.sources[0].weight, params.sources[1].weight, 0};
   ReferenceResult r;
-  r.uncovered = canvas.resolve(r.image);
+  r.uncovered = canvas.resolve(weights, r.image);
   r.coverage_before_fill = canvas.coverage();
   dec::fill_holes(r.image, canvas.coverage(), canvas.labels());
   return r;
@@ -32,16 +34,14 @@ ReferenceResult finish(dec::Canvas& canvas) {
 
 ReferenceResult exact_reprojection(const SourceView& a, const SourceView& b, const Camera& target,
                                    std::uint32_t t, bool use_b) {
-  const dec::FrameParams params = dec::arc_params(t);
   const glm::dmat4 to_target = glm::inverse(target.cam_to_world);
   const int w = a.color->width, h = a.color->height;
   dec::Canvas canvas;
-  canvas.reset(w, h);
+  canvas.reset(w, h, 2);
   // Labels relative to a fixed near depth keep both sources comparable.
   constexpr double kNear = 0.01;
   for (int src = 0; src < (use_b ? 2 : 1); ++src) {
     const SourceView& s = src == 0 ? a : b;
-    const std::uint32_t weight = params.sources[src].weight;
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const double z = s.depth->at(x, y);
@@ -54,12 +54,11 @@ ReferenceResult exact_reprojection(const SourceView& a, const SourceView& b, con
         const double u = target.k.cx + target.k.fx * p.x / zt, v = target.k.cy - target.k.fy * p.y / zt;
         if (!(u >= 0 && v >= 0 && u < w && v < h)) continue;
         const double depth = world.w == 0 ? std::numeric_limits<double>::infinity() : zt;
-        canvas.splat(int(u), int(v), s.color->at(x, y), weight, label_of(depth, kNear),
-                     dec::DepthOrder::zbuffer);
+        canvas.put_nearest(src, int(u), int(v), s.color->at(x, y), label_of(depth, kNear));
       }
     }
   }
-  return finish(canvas);
+  return finish(canvas, t);
 }
 
 void morph_maps(const SourceView& a, const SourceView& b, MorphMap& a_to_b, MorphMap& b_to_a) {
@@ -84,26 +83,24 @@ void morph_maps(const SourceView& a, const SourceView& b, MorphMap& a_to_b, Morp
 
 ReferenceResult zbuffer_warp(const RgbImage& a, const MorphMap& a_to_b, const RgbImage& b,
                              const MorphMap& b_to_a, std::uint32_t t) {
-  const dec::FrameParams params = dec::arc_params(t);
   const int w = a.width, h = a.height;
   dec::Canvas canvas;
-  canvas.reset(w, h);
+  canvas.reset(w, h, 2);
   const float ft = float(t) / float(bs::kTOne);
   for (int src = 0; src < 2; ++src) {
     const RgbImage& img = src == 0 ? a : b;
     const MorphMap& m = src == 0 ? a_to_b : b_to_a;
     const float s = src == 0 ? ft : 1.0f - ft;
-    const std::uint32_t weight = params.sources[src].weight;
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
         const float u = float(x) + 0.5f + s * m.offset[i].x, v = float(y) + 0.5f + s * m.offset[i].y;
         if (!(u >= 0 && v >= 0 && u < float(w) && v < float(h))) continue;
-        canvas.splat(int(u), int(v), img.at(x, y), weight, m.label[i], dec::DepthOrder::zbuffer);
+        canvas.put_nearest(src, int(u), int(v), img.at(x, y), m.label[i]);
       }
     }
   }
-  return finish(canvas);
+  return finish(canvas, t);
 }
 
 }  // namespace mm::enc

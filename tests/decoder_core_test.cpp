@@ -1,0 +1,207 @@
+// The decoder's integer rules on hand-made inputs whose right answer can be
+// worked out on paper (spec.md section 5).
+#include <gtest/gtest.h>
+
+#include "mm/bitstream/fixed_point.h"
+#include "synthesize.h"
+
+namespace {
+
+using mm::bs::Block;
+using mm::bs::trajectory_displacement;
+
+mm::RgbImage solid(int w, int h, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+  mm::RgbImage img(w, h);
+  for (std::size_t i = 0; i < img.pixels.size(); i += 3) {
+    img.pixels[i] = r;
+    img.pixels[i + 1] = g;
+    img.pixels[i + 2] = b;
+  }
+  return img;
+}
+
+Block block(int x, int y, int log2, int source, int lx, int ly, std::uint16_t disparity) {
+  Block b;
+  b.x = std::uint16_t(x);
+  b.y = std::uint16_t(y);
+  b.size_log2 = std::uint8_t(log2);
+  b.source = std::uint8_t(source);
+  b.linear_x = lx;
+  b.linear_y = ly;
+  b.disparity = disparity;
+  return b;
+}
+
+TEST(Trajectory, RoundsHalfUpIncludingNegatives) {
+  const std::uint32_t half = 1u << 15;                  // t = 0.5
+  EXPECT_EQ(trajectory_displacement(3, 0, half), 2);    // 1.5 -> 2
+  EXPECT_EQ(trajectory_displacement(-3, 0, half), -1);  // -1.5 -> -1 (half up, not away from zero)
+  EXPECT_EQ(trajectory_displacement(-5, 0, half), -2);  // -2.5 -> -2
+  EXPECT_EQ(trajectory_displacement(16, 0, 65536), 16);
+  EXPECT_EQ(trajectory_displacement(0, 64, half), 16);  // 64 * 0.25
+  EXPECT_EQ(trajectory_displacement(100, -40, 0), 0);
+}
+
+TEST(Trajectory, LargestCoefficientsDoNotOverflow) {
+  const std::int32_t c = mm::bs::kMaxCoefficient;
+  EXPECT_EQ(trajectory_displacement(c, c, 65536), 2 * c);
+  EXPECT_EQ(trajectory_displacement(-c, -c, 65536), -2 * c);
+}
+
+TEST(ArcParams, WeightsFollowTAndNeverVanish) {
+  const auto mid = mm::dec::arc_params(1u << 15);
+  EXPECT_EQ(mid.sources[0].weight, 128u);
+  EXPECT_EQ(mid.sources[1].weight, 128u);
+  EXPECT_EQ(mid.sources[1].s, 1u << 15);
+  const auto start = mm::dec::arc_params(0);
+  EXPECT_EQ(start.sources[1].weight, 1u);
+  EXPECT_EQ(start.sources[0].weight + start.sources[1].weight, 256u);
+  const auto end = mm::dec::arc_params(65536);
+  EXPECT_EQ(end.sources[0].weight, 1u);
+}
+
+TEST(Synthesis, BlockMovesByItsRoundedDisplacement) {
+  const mm::RgbImage a = solid(8, 4, 200, 0, 0), b = solid(8, 4, 0, 0, 0);
+  mm::bs::Face face;
+  face.blocks = {block(0, 0, 1, 0, 3 * 16, 16, 100)};  // 2x2 block, moves (3, 1) at t = 1
+  const mm::RgbImage* sources[2] = {&a, &b};
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage out;
+  mm::dec::SynthesisOptions no_fill;
+  no_fill.fill = false;
+  // t = 0.5: displacement (1.5, 0.5) rounds to (2, 1).
+  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(1u << 15), no_fill, scratch, out);
+  EXPECT_EQ(stats.uncovered, 8u * 4u - 4u);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const bool inside = x >= 2 && x < 4 && y >= 1 && y < 3;
+      EXPECT_EQ(out.at(x, y)[0], inside ? 200 : 0) << x << "," << y;
+    }
+}
+
+TEST(Synthesis, SameSurfaceBlendsByTAndNearerWins) {
+  const mm::RgbImage a = solid(4, 1, 200, 100, 0), b = solid(4, 1, 0, 100, 200);
+  const mm::RgbImage* sources[2] = {&a, &b};
+  mm::bs::Face face;
+  // Pixel 0: both sources, same surface. Pixel 1: B is much nearer. Pixel 2: only A.
+  face.blocks = {block(0, 0, 0, 0, 0, 0, 1000), block(0, 0, 0, 1, 0, 0, 1010), block(1, 0, 0, 0, 0, 0, 1000),
+                 block(1, 0, 0, 1, 0, 0, 30000), block(2, 0, 0, 0, 0, 0, 500)};
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage out;
+  mm::dec::SynthesisOptions no_fill;
+  no_fill.fill = false;
+  const std::uint32_t t = 16384;  // t = 0.25: weights 192 (A) and 64 (B)
+  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(t), no_fill, scratch, out);
+  EXPECT_EQ(out.at(0, 0)[0], (192 * 200 + 128) >> 8);
+  EXPECT_EQ(out.at(0, 0)[2], (64 * 200 + 128) >> 8);
+  EXPECT_EQ(out.at(1, 0)[0], 0);
+  EXPECT_EQ(out.at(1, 0)[2], 200);
+  EXPECT_EQ(out.at(2, 0)[0], 200);
+  EXPECT_EQ(stats.uncovered, 1u);
+}
+
+TEST(Synthesis, LaterBlockOfOneSourceOverwritesEarlier) {
+  mm::RgbImage a = solid(2, 1, 10, 10, 10);
+  a.at(1, 0)[0] = 250;
+  const mm::RgbImage* sources[2] = {&a, &a};
+  mm::bs::Face face;
+  // Pixel 1 moves onto pixel 0 and is drawn later: it hides pixel 0.
+  face.blocks = {block(0, 0, 0, 0, 0, 0, 100), block(1, 0, 0, 0, -16, 0, 2000)};
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage out;
+  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), {}, scratch, out);
+  EXPECT_EQ(out.at(0, 0)[0], 250);
+}
+
+TEST(HoleFill, DisocclusionFillsFromTheBackgroundSide) {
+  // Near object on the left (label 40000), far wall on the right (label 1000),
+  // a 3-pixel gap between them.
+  mm::RgbImage img(10, 3);
+  std::vector<std::uint8_t> coverage(30, 1);
+  std::vector<std::uint16_t> labels(30, 0);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 10; ++x) {
+      const std::size_t i = std::size_t(y * 10 + x);
+      if (x < 4) {
+        img.at(x, y)[0] = 250;
+        labels[i] = 40000;
+      } else if (x < 7) {
+        coverage[i] = 0;
+      } else {
+        img.at(x, y)[1] = 180;
+        labels[i] = 1000;
+      }
+    }
+  const auto stats = mm::dec::fill_holes(img, coverage, labels);
+  EXPECT_EQ(stats.holes, 9u);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 4; x < 7; ++x) {
+      EXPECT_EQ(img.at(x, y)[0], 0) << "the occluder must not smear into the hole";
+      EXPECT_EQ(img.at(x, y)[1], 180);
+    }
+  for (std::uint8_t c : coverage) EXPECT_EQ(c, 1);
+}
+
+TEST(HoleFill, CrackClosesWithTheSurfaceAroundIt) {
+  // One surface with two colours either side of a 1-pixel crack: the crack
+  // takes their rounded mean.
+  mm::RgbImage img(3, 1);
+  img.at(0, 0)[2] = 100;
+  img.at(2, 0)[2] = 201;
+  std::vector<std::uint8_t> coverage = {1, 0, 1};
+  std::vector<std::uint16_t> labels = {5000, 0, 5100};
+  mm::dec::fill_holes(img, coverage, labels);
+  EXPECT_EQ(img.at(1, 0)[2], 151);  // (100 + 201 + 1) / 2
+}
+
+TEST(Synthesis, BilinearAtWholePixelOffsetsEqualsNearest) {
+  mm::RgbImage a(8, 8);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) a.pixels[i] = std::uint8_t(i * 37 % 251);
+  const mm::RgbImage* sources[2] = {&a, &a};
+  mm::bs::Face face;
+  face.blocks = {block(0, 0, 2, 0, 32, 16, 10), block(4, 4, 2, 0, -16, -32, 20)};
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage near_out, bil_out;
+  mm::dec::SynthesisOptions opt;
+  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, near_out);
+  opt.resampling = mm::dec::Resampling::bilinear;
+  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, bil_out);
+  EXPECT_EQ(near_out.pixels, bil_out.pixels);
+}
+
+TEST(Synthesis, BilinearHalfPixelAveragesNeighbours) {
+  mm::RgbImage a(4, 1);
+  a.at(0, 0)[0] = 0;
+  a.at(1, 0)[0] = 100;
+  a.at(2, 0)[0] = 200;
+  a.at(3, 0)[0] = 250;
+  const mm::RgbImage* sources[2] = {&a, &a};
+  mm::bs::Face face;
+  face.blocks = {block(0, 0, 2, 0, 8, 0, 10)};  // +0.5 px at t = 1
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage out;
+  mm::dec::SynthesisOptions opt;
+  opt.resampling = mm::dec::Resampling::bilinear;
+  opt.fill = false;
+  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, out);
+  // +0.5 rounds to a whole shift of 1 with remainder -0.5: pixel X samples
+  // the source at X - 0.5.
+  EXPECT_EQ(out.at(1, 0)[0], 50);
+  EXPECT_EQ(out.at(2, 0)[0], 150);
+  EXPECT_EQ(out.at(3, 0)[0], 225);
+}
+
+TEST(Synthesis, BlocksFarOutsideTheFrameAreClippedSafely) {
+  const mm::RgbImage a = solid(4, 4, 9, 9, 9);
+  const mm::RgbImage* sources[2] = {&a, &a};
+  mm::bs::Face face;
+  const std::int32_t far = mm::bs::kMaxCoefficient;
+  face.blocks = {block(0, 0, 2, 0, far, -far, 10), block(0, 0, 8, 1, -far, far, 10)};
+  mm::dec::SynthesisScratch scratch;
+  mm::RgbImage out;
+  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(40000), {}, scratch, out);
+  EXPECT_EQ(stats.uncovered, 16u);
+  EXPECT_EQ(stats.fill.rounds, 0u) << "nothing to fill from";
+}
+
+}  // namespace
