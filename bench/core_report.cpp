@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   int width = 640, height = 360, spacing = 8;
   if (argc > 1) std::sscanf(argv[1], "%dx%d", &width, &height);
   if (argc > 2) spacing = std::atoi(argv[2]);
-  std::vector<std::string> paths = {"slide", "orbit", "dolly", "pan"};
+  std::vector<std::string> paths = {"slide", "orbit", "dolly", "pan", "walk"};
   if (argc > 3) paths.assign(argv + 3, argv + argc);
 
   std::printf("%dx%d, keyframes %d frames apart (frames 0 and %d of a 60-frame path)\n", width, height,

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       "mmscene"};
   std::string path_name = "orbit", size_text = "640x360", grid_text, out_dir;
   int frames = 60, supersample = 1, threads = 0;
-  app.add_option("--path", path_name, "Camera path: slide, orbit, dolly, pan, static, grid")
+  app.add_option("--path", path_name, "Camera path: slide, orbit, dolly, pan, walk, static, grid")
       ->capture_default_str();
   app.add_option("--frames", frames, "Number of frames (grid: cols*rows)")
       ->capture_default_str()
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
 
   const auto kind = mm::scene::parse_path_kind(path_name);
   if (!kind) {
-    std::fprintf(stderr, "mmscene: unknown --path '%s' (slide, orbit, dolly, pan, static, grid)\n",
+    std::fprintf(stderr, "mmscene: unknown --path '%s' (slide, orbit, dolly, pan, walk, static, grid)\n",
                  path_name.c_str());
     return 2;
   }

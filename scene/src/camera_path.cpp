@@ -36,6 +36,7 @@ std::optional<PathKind> parse_path_kind(const std::string& name) {
   if (name == "orbit") return PathKind::orbit;
   if (name == "dolly") return PathKind::dolly;
   if (name == "pan") return PathKind::pan;
+  if (name == "walk") return PathKind::walk;
   if (name == "static") return PathKind::still;
   if (name == "grid") return PathKind::grid;
   return std::nullopt;
@@ -47,6 +48,7 @@ const char* path_kind_name(PathKind kind) {
     case PathKind::orbit: return "orbit";
     case PathKind::dolly: return "dolly";
     case PathKind::pan: return "pan";
+    case PathKind::walk: return "walk";
     case PathKind::still: return "static";
     case PathKind::grid: return "grid";
   }
@@ -89,6 +91,15 @@ std::vector<PathFrame> make_camera_path(PathKind kind, int frames, LatticeSize l
       case PathKind::pan:  // turn from 25 degrees right to 25 degrees left
         f.cam_to_world = pose(kHomeEye, radians(-25.0 + 50.0 * s));
         break;
+      case PathKind::walk: {  // a curved stroll: forward and sideways while turning, eyes bobbing
+        const double a = radians(30.0 * s);
+        const glm::dvec3 eye =
+            kHomeEye + glm::dvec3(-1.6 * (1 - std::cos(a)), 0.03 * std::sin(6 * std::numbers::pi * s), -2.0 * s);
+        // A little pitch that changes along the way, so no axis stays fixed.
+        const double pitch = radians(-4.0 * std::sin(std::numbers::pi * s));
+        f.cam_to_world = pose(eye, a) * glm::rotate(glm::dmat4(1.0), pitch, glm::dvec3(1, 0, 0));
+        break;
+      }
       case PathKind::still: f.cam_to_world = pose(kHomeEye, 0.0); break;
       case PathKind::grid: {  // a 1 m x 0.6 m window of viewpoints
         const int c = i % lattice.cols, r = i / lattice.cols;

@@ -10,9 +10,9 @@
 
 namespace mm::scene {
 
-enum class PathKind { slide, orbit, dolly, pan, still, grid };
+enum class PathKind { slide, orbit, dolly, pan, walk, still, grid };
 
-// Parses "slide", "orbit", "dolly", "pan", "static" or "grid".
+// Parses "slide", "orbit", "dolly", "pan", "walk", "static" or "grid".
 std::optional<PathKind> parse_path_kind(const std::string& name);
 const char* path_kind_name(PathKind kind);
 
