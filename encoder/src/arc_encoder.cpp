@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "mm/bitstream/block_list.h"
 #include "mm/bitstream/fixed_point.h"
 #include "mm/enc/correspondence.h"
 #include "priority.h"
@@ -99,12 +100,18 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
     }
   }
   order_back_to_front(all);
+  // The stream does not carry the order: decoders derive it from the labels.
+  const int root_log2 = settings.max_block_log2;
+  std::stable_sort(all.begin(), all.end(), [root_log2](const PrioritisedBlock& p, const PrioritisedBlock& q) {
+    return bs::drawn_before(p.block, q.block, root_log2);
+  });
   if (settings.check_priority) {
     for (int k = 0; k < frames; ++k)
       enc.stats.priority_violations += count_priority_violations(
           all, inbetween[std::size_t(k)], dec::arc_params(enc.t[std::size_t(k)]), ta.width, ta.height);
   }
   enc.face.source_count = 2;
+  enc.face.max_block_log2 = std::uint8_t(settings.max_block_log2);
   enc.face.blocks.reserve(all.size());
   for (const PrioritisedBlock& pb : all) enc.face.blocks.push_back(pb.block);
   return enc;

@@ -1,11 +1,52 @@
-// The decoded form of the stream's syntax elements (spec.md section 3). The
+// The decoded form of the stream's syntax structures (spec.md section 3). The
 // names match spec.md so the two can be read side by side.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace mm::bs {
+
+// --- Limits (spec.md section 6). A decoder must accept every stream inside
+// them and reject every stream outside them with an error.
+inline constexpr std::uint32_t kMaxDimension = 16384;
+inline constexpr std::uint32_t kMaxFrames = 1u << 24;
+inline constexpr std::uint32_t kMaxNodes = 1u << 20;
+inline constexpr std::uint32_t kMaxFaces = 1u << 20;
+inline constexpr int kMaxBlockLog2 = 8;
+inline constexpr std::uint32_t kMaxChunkSize = 1u << 30;
+
+inline constexpr std::uint8_t kVersionMajor = 1;
+inline constexpr std::uint8_t kVersionMinor = 0;
+
+// --- sequence_header()
+struct SequenceHeader {
+  std::uint32_t width = 0, height = 0;
+  std::uint8_t pixel_format = 0;  // 0: 8-bit R'G'B' 4:4:4
+  // ISO/IEC 23091-2 code points; defaults describe sRGB.
+  std::uint8_t colour_primaries = 1, transfer_characteristics = 13, matrix_coefficients = 0;
+  std::uint8_t full_range = 1;
+  std::uint32_t frame_rate_num = 30, frame_rate_den = 1;
+  std::uint32_t frame_count = 0, node_count = 0, face_count = 0;
+};
+
+// Informative: the camera a node was rendered from (not used to decode).
+struct NodeCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::array<double, 12> cam_to_world{};  // 3x4, row-major, OpenGL axes
+};
+
+// --- node(): a keyframe image plus its camera.
+struct Node {
+  std::uint32_t node_id = 0;
+  std::uint32_t frame_index = 0;  // the frame it shows
+  NodeCamera camera;
+  std::int32_t lattice_col = -1, lattice_row = -1;
+  std::uint8_t keyframe_codec = 0;  // 0: lossless MED+zstd, 1: AV1 intra
+  std::vector<std::uint8_t> payload;
+};
 
 // One quadtree block of a source keyframe: the pixels [x, x + size) x
 // [y, y + size) (clipped to the image) moving as one along its trajectory.
@@ -17,16 +58,35 @@ struct Block {
   bool has_quadratic = false;
   std::int32_t linear_x = 0, linear_y = 0;        // c1, 1/16 px
   std::int32_t quadratic_x = 0, quadratic_y = 0;  // c2, 1/16 px; zero unless has_quadratic
-  // Relative disparity (0 = infinitely far, 65535 = the face's nearest), used
-  // to blend samples of one surface and to prefer the background when filling.
+  // Relative disparity (0 = infinitely far), used for the drawing order, to
+  // blend samples of one surface and to prefer the background when filling.
   std::uint16_t disparity = 0;
 };
 
-// A face between 2 (an arc) or 3 source keyframes: every source's blocks in
-// one list, in drawing order (back to front).
+// --- face(): the blocks of 2 (an arc) or 3 source nodes, in drawing order.
 struct Face {
+  std::uint32_t face_id = 0;
   std::uint8_t source_count = 2;
+  std::array<std::uint32_t, 3> node_ids{};
+  std::uint8_t motion_model = 0;  // 0: polynomial trajectories
+  std::uint8_t max_block_log2 = 5;
   std::vector<Block> blocks;
+};
+
+enum class FrameType : std::uint8_t { node = 0, face = 1 };
+
+// --- frame(): how one displayed frame is made.
+struct FrameRecord {
+  std::uint32_t frame_index = 0;
+  FrameType type = FrameType::node;
+  std::uint32_t ref_id = 0;  // node_id or face_id
+  std::uint32_t t = 0;       // face frames: 1/65536, in [0, 65536]
+};
+
+struct IndexEntry {
+  std::array<char, 4> type{};
+  std::uint32_t id = 0;
+  std::uint64_t offset = 0;
 };
 
 }  // namespace mm::bs

@@ -1,0 +1,317 @@
+#include "mm/bitstream/stream.h"
+
+#include <cstring>
+
+#include "mm/bitstream/block_list.h"
+#include "mm/bitstream/byte_io.h"
+#include "mm/bitstream/crc32.h"
+
+namespace mm::bs {
+namespace {
+
+bool type_is(const ChunkRef& c, const char* t) { return std::memcmp(c.type.data(), t, 4) == 0; }
+
+std::string type_name(const std::array<char, 4>& t) {
+  std::string s;
+  for (char ch : t) s += (ch >= 32 && ch < 127) ? ch : '?';
+  return s;
+}
+
+void write_header_fields(ByteWriter& w, const SequenceHeader& h) {
+  w.u32(h.width);
+  w.u32(h.height);
+  w.u8(h.pixel_format);
+  w.u8(h.colour_primaries);
+  w.u8(h.transfer_characteristics);
+  w.u8(h.matrix_coefficients);
+  w.u8(h.full_range);
+  w.u32(h.frame_rate_num);
+  w.u32(h.frame_rate_den);
+  w.u32(h.frame_count);
+  w.u32(h.node_count);
+  w.u32(h.face_count);
+  w.u32(0);  // reserved_flags
+}
+
+bool read_header_fields(ByteReader& r, SequenceHeader& h, std::string& error) {
+  h.width = r.u32();
+  h.height = r.u32();
+  h.pixel_format = std::uint8_t(r.u8());
+  h.colour_primaries = std::uint8_t(r.u8());
+  h.transfer_characteristics = std::uint8_t(r.u8());
+  h.matrix_coefficients = std::uint8_t(r.u8());
+  h.full_range = std::uint8_t(r.u8());
+  h.frame_rate_num = r.u32();
+  h.frame_rate_den = r.u32();
+  h.frame_count = r.u32();
+  h.node_count = r.u32();
+  h.face_count = r.u32();
+  const std::uint32_t reserved = r.u32();
+  if (!r.ok() || r.remaining() != 0) return error = "SEQH has the wrong size", false;
+  if (h.width < 1 || h.height < 1 || h.width > kMaxDimension || h.height > kMaxDimension)
+    return error = "SEQH: frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                   " is outside 1..16384",
+           false;
+  if (h.pixel_format != 0) return error = "SEQH: unknown pixel_format " + std::to_string(h.pixel_format), false;
+  if (h.full_range > 1) return error = "SEQH: full_range must be 0 or 1", false;
+  if (h.frame_rate_num == 0 || h.frame_rate_den == 0) return error = "SEQH: frame rate must be positive", false;
+  if (h.frame_count < 1 || h.frame_count > kMaxFrames) return error = "SEQH: frame_count out of range", false;
+  if (h.node_count < 1 || h.node_count > kMaxNodes) return error = "SEQH: node_count out of range", false;
+  if (h.face_count > kMaxFaces) return error = "SEQH: face_count out of range", false;
+  if (reserved != 0) return error = "SEQH: reserved_flags must be zero", false;
+  return true;
+}
+
+}  // namespace
+
+std::string describe(const ChunkRef& chunk, std::uint32_t id) {
+  return type_name(chunk.type) + " #" + std::to_string(id) + " at offset " + std::to_string(chunk.offset);
+}
+
+StreamWriter::StreamWriter(const SequenceHeader& header) : header_(header) {
+  bytes_.assign(kSignature.begin(), kSignature.end());
+  bytes_.push_back(kVersionMajor);
+  bytes_.push_back(kVersionMinor);
+  bytes_.push_back(0);
+  bytes_.push_back(0);
+  ByteWriter w;
+  write_header_fields(w, header);
+  chunk("SEQH", 0, w.data(), false);
+}
+
+void StreamWriter::chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload,
+                         bool indexed) {
+  if (indexed) {
+    IndexEntry e;
+    std::memcpy(e.type.data(), type, 4);
+    e.id = id;
+    e.offset = bytes_.size();
+    index_.push_back(e);
+  }
+  ByteWriter w;
+  w.u32(std::uint32_t(payload.size()));
+  w.bytes(type, 4);
+  w.bytes(payload);
+  const std::uint32_t crc = crc32(w.data().data() + 4, w.size() - 4);
+  w.u32(crc);
+  bytes_.insert(bytes_.end(), w.data().begin(), w.data().end());
+}
+
+void StreamWriter::node(const Node& n) {
+  ByteWriter w;
+  w.u32(n.node_id);
+  w.u32(n.frame_index);
+  w.f64(n.camera.fx);
+  w.f64(n.camera.fy);
+  w.f64(n.camera.cx);
+  w.f64(n.camera.cy);
+  for (double v : n.camera.cam_to_world) w.f64(v);
+  w.u32(std::uint32_t(n.lattice_col));
+  w.u32(std::uint32_t(n.lattice_row));
+  w.u8(n.keyframe_codec);
+  w.u32(std::uint32_t(n.payload.size()));
+  w.bytes(n.payload);
+  chunk("NODE", n.node_id, w.data());
+}
+
+void StreamWriter::face(const Face& f, int zstd_level) {
+  ByteWriter w;
+  w.u32(f.face_id);
+  w.u8(f.source_count);
+  for (int s = 0; s < f.source_count; ++s) w.u32(f.node_ids[std::size_t(s)]);
+  w.u8(f.motion_model);
+  w.u8(f.max_block_log2);
+  w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
+  chunk("FACE", f.face_id, w.data());
+}
+
+void StreamWriter::frame(const FrameRecord& fr) {
+  ByteWriter w;
+  w.u32(fr.frame_index);
+  w.u8(std::uint8_t(fr.type));
+  w.u32(fr.ref_id);
+  w.u32(fr.type == FrameType::face ? fr.t : 0);
+  w.u32(0);  // hole_patch_count: sent hole pixels arrive with a later version
+  chunk("FRAM", fr.frame_index, w.data());
+}
+
+std::vector<std::uint8_t> StreamWriter::finish() {
+  ByteWriter idx;
+  idx.u32(std::uint32_t(index_.size()));
+  for (const IndexEntry& e : index_) {
+    idx.bytes(e.type.data(), 4);
+    idx.u32(e.id);
+    idx.u64(e.offset);
+  }
+  const std::uint64_t index_offset = bytes_.size();
+  chunk("INDX", 0, idx.data(), false);
+  ByteWriter end;
+  end.u64(index_offset);
+  chunk("SEND", 0, end.data(), false);
+  return std::move(bytes_);
+}
+
+bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error) {
+  map = StreamMap{};
+  if (size < kFileHeaderSize || std::memcmp(data, kSignature.data(), kSignature.size()) != 0)
+    return error = "not a morph-map stream (bad signature)", false;
+  if (data[8] != kVersionMajor)
+    return error = "unsupported stream version " + std::to_string(data[8]) + "." + std::to_string(data[9]) +
+                   " (this decoder reads version 1.x)",
+           false;
+  if (data[10] != 0 || data[11] != 0) return error = "file header: reserved bytes must be zero", false;
+
+  std::size_t pos = kFileHeaderSize;
+  bool have_header = false, have_end = false, have_index = false;
+  std::uint64_t index_offset = 0;
+  ChunkRef index_chunk;
+  std::vector<std::uint8_t> frame_seen;
+  std::vector<ChunkRef> all;
+  while (pos < size) {
+    ChunkRef c;
+    c.offset = pos;
+    if (size - pos < 12) return error = "stream is truncated inside the chunk at offset " + std::to_string(pos), false;
+    ByteReader r(data + pos, size - pos);
+    c.size = r.u32();
+    std::memcpy(c.type.data(), r.take(4), 4);
+    const std::string where = type_name(c.type) + " chunk at offset " + std::to_string(pos);
+    if (c.size > kMaxChunkSize) return error = where + ": size " + std::to_string(c.size) + " exceeds the limit", false;
+    if (r.remaining() < std::size_t(c.size) + 4) return error = "stream is truncated inside the " + where, false;
+    c.payload = r.take(c.size);
+    const std::uint32_t stored = r.u32();
+    const std::uint32_t computed = crc32(data + pos + 4, std::size_t(c.size) + 4);
+    if (stored != computed) return error = where + ": checksum mismatch (the chunk is damaged)", false;
+    pos += std::size_t(c.size) + 12;
+    ++map.chunk_count;
+    if (have_end) return error = where + ": data after SEND", false;
+
+    if (!have_header) {
+      if (!type_is(c, "SEQH")) return error = "the first chunk must be SEQH, found " + where, false;
+      ByteReader hr(c.payload, c.size);
+      if (!read_header_fields(hr, map.header, error)) return false;
+      have_header = true;
+      map.nodes.resize(map.header.node_count);
+      map.faces.resize(map.header.face_count);
+      map.frames.resize(map.header.frame_count);
+      frame_seen.assign(map.header.frame_count, 0);
+      continue;
+    }
+    ByteReader pr(c.payload, c.size);
+    if (type_is(c, "NODE") || type_is(c, "FACE")) {
+      const bool is_node = type_is(c, "NODE");
+      const std::uint32_t id = pr.u32();
+      auto& table = is_node ? map.nodes : map.faces;
+      if (!pr.ok() || id >= table.size())
+        return error = where + ": id " + std::to_string(id) + " is outside the header's count", false;
+      if (table[id].payload) return error = where + ": id " + std::to_string(id) + " appears twice", false;
+      table[id] = c;
+      all.push_back(c);
+    } else if (type_is(c, "FRAM")) {
+      FrameRecord f;
+      f.frame_index = pr.u32();
+      const std::uint32_t type = pr.u8();
+      f.ref_id = pr.u32();
+      f.t = pr.u32();
+      const std::uint32_t holes = pr.u32();
+      if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size for a frame record", false;
+      const std::string fw = where + " (frame " + std::to_string(f.frame_index) + ")";
+      if (f.frame_index >= map.frames.size()) return error = fw + ": frame_index out of range", false;
+      if (frame_seen[f.frame_index]) return error = fw + ": frame appears twice", false;
+      if (type > 1) return error = fw + ": unknown frame_type " + std::to_string(type), false;
+      f.type = FrameType(type);
+      if (holes != 0) return error = fw + ": hole_patch_count must be 0 in version 1.0", false;
+      if (f.type == FrameType::node) {
+        if (f.ref_id >= map.nodes.size() || !map.nodes[f.ref_id].payload)
+          return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
+        if (f.t != 0) return error = fw + ": t must be 0 for a node frame", false;
+      } else {
+        if (f.ref_id >= map.faces.size() || !map.faces[f.ref_id].payload)
+          return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
+        if (f.t > 65536u) return error = fw + ": t " + std::to_string(f.t) + " exceeds 65536", false;
+      }
+      map.frames[f.frame_index] = f;
+      frame_seen[f.frame_index] = 1;
+      all.push_back(c);
+    } else if (type_is(c, "INDX")) {
+      if (have_index) return error = where + ": a second INDX", false;
+      have_index = true;
+      index_chunk = c;
+    } else if (type_is(c, "SEND")) {
+      index_offset = pr.u64();
+      if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size", false;
+      have_end = true;
+    } else if (c.type[0] >= 'A' && c.type[0] <= 'Z') {
+      return error = where + ": unknown critical chunk type", false;
+    }  // lowercase first letter: ancillary, skipped
+  }
+  if (!have_header) return error = "stream has no SEQH chunk", false;
+  if (!have_end) return error = "stream is truncated: it does not end with a SEND chunk", false;
+  for (std::size_t i = 0; i < frame_seen.size(); ++i)
+    if (!frame_seen[i]) return error = "frame " + std::to_string(i) + " has no frame record", false;
+  // The index must describe exactly the records found.
+  if (have_index) {
+    if (index_offset != index_chunk.offset) return error = "SEND does not point at the INDX chunk", false;
+    ByteReader ir(index_chunk.payload, index_chunk.size);
+    const std::uint32_t n = ir.u32();
+    if (!ir.ok() || n != all.size() || ir.remaining() != std::size_t(n) * 16)
+      return error = "INDX does not list every record", false;
+    for (const ChunkRef& c : all) {
+      const std::uint8_t* t = ir.take(4);
+      ir.u32();
+      const std::uint64_t off = ir.u64();
+      if (std::memcmp(t, c.type.data(), 4) != 0 || off != c.offset)
+        return error = "INDX disagrees with the chunk at offset " + std::to_string(c.offset), false;
+    }
+  } else if (index_offset != 0) {
+    return error = "SEND points at an INDX chunk that is not there", false;
+  }
+  return true;
+}
+
+bool read_node(const ChunkRef& c, Node& n, std::string& error) {
+  ByteReader r(c.payload, c.size);
+  n.node_id = r.u32();
+  const std::string where = describe(c, n.node_id);
+  n.frame_index = r.u32();
+  n.camera.fx = r.f64();
+  n.camera.fy = r.f64();
+  n.camera.cx = r.f64();
+  n.camera.cy = r.f64();
+  for (double& v : n.camera.cam_to_world) v = r.f64();
+  n.lattice_col = std::int32_t(r.u32());
+  n.lattice_row = std::int32_t(r.u32());
+  n.keyframe_codec = std::uint8_t(r.u8());
+  const std::uint32_t payload_size = r.u32();
+  if (!r.ok() || r.remaining() != payload_size) return error = where + ": keyframe payload size is wrong", false;
+  if (n.keyframe_codec > 1) return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
+  const std::uint8_t* p = r.take(payload_size);
+  n.payload.assign(p, p + payload_size);
+  return true;
+}
+
+bool read_face(const ChunkRef& c, const SequenceHeader& header, std::uint32_t node_count, Face& f,
+               std::string& error) {
+  ByteReader r(c.payload, c.size);
+  f.face_id = r.u32();
+  const std::string where = describe(c, f.face_id);
+  f.source_count = std::uint8_t(r.u8());
+  if (!r.ok() || f.source_count < 2 || f.source_count > 3)
+    return error = where + ": source_count must be 2 or 3", false;
+  for (int s = 0; s < f.source_count; ++s) {
+    f.node_ids[std::size_t(s)] = r.u32();
+    if (r.ok() && f.node_ids[std::size_t(s)] >= node_count)
+      return error = where + ": names node " + std::to_string(f.node_ids[std::size_t(s)]) + ", which does not exist",
+             false;
+  }
+  f.motion_model = std::uint8_t(r.u8());
+  f.max_block_log2 = std::uint8_t(r.u8());
+  if (!r.ok()) return error = where + ": truncated face header", false;
+  if (f.motion_model != 0) return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
+  if (f.max_block_log2 > kMaxBlockLog2) return error = where + ": max_block_log2 exceeds 8", false;
+  std::string why;
+  if (!read_block_list(r.position(), r.remaining(), header.width, header.height, f, why))
+    return error = where + ": " + why, false;
+  return true;
+}
+
+}  // namespace mm::bs

@@ -1,0 +1,36 @@
+// MD5 message digest (RFC 1321), used by the command-line programs to print
+// checksums of decoded frames. Not for anything security related.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace mm::cli {
+
+// Incremental MD5: any number of update() calls, then finish(). The result
+// does not depend on how the input was split or on the host's byte order.
+class Md5 {
+ public:
+  Md5() { reset(); }
+
+  void update(const void* data, std::size_t n);
+  // Pads, returns the 16-byte digest and resets to the empty message, so the
+  // object can be reused for another message.
+  std::array<std::uint8_t, 16> finish();
+
+ private:
+  void reset();
+  void process_block(const std::uint8_t* block);
+
+  std::array<std::uint32_t, 4> state_{};
+  std::array<std::uint8_t, 64> buffer_{};
+  std::size_t buffered_ = 0;       // bytes in buffer_, always < 64
+  std::uint64_t total_bytes_ = 0;  // message length so far (mod 2^64)
+};
+
+// The digest of data[0, n) as 32 lowercase hex digits.
+std::string md5_hex(const void* data, std::size_t n);
+
+}  // namespace mm::cli
