@@ -1,12 +1,19 @@
-# The decoder library: integer arithmetic only, no dependencies beyond
-# bitstream/ and the plain image type. Its internal C++ interface (src/) is
-# used by the tools, tests and the encoder's analysis; the public C API comes
-# with issue 9.
+# The decoder library: integer arithmetic only. Depends on bitstream/ (and
+# zstd), dav1d for AV1 keyframes, and the plain image type. include/ is the
+# public C API; src/ is internal (the tools' analysis and tests use it too).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DAV1D REQUIRED IMPORTED_TARGET dav1d)
+
 add_library(mm_decoder STATIC
   src/block_mover.cpp
   src/canvas.cpp
   src/hole_fill.cpp
+  src/keyframe_decoder.cpp
+  src/mmdec_api.cpp
+  src/stream_decoder.cpp
   src/synthesize.cpp)
-target_include_directories(mm_decoder PUBLIC src)
-target_link_libraries(mm_decoder PUBLIC mm_bitstream mm_image)
+target_include_directories(mm_decoder PUBLIC include src)
+target_compile_definitions(mm_decoder PRIVATE MMDEC_BUILDING)
+target_link_libraries(mm_decoder PUBLIC mm_bitstream mm_image PRIVATE PkgConfig::DAV1D)
+set_target_properties(mm_decoder PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mm_project_warnings(mm_decoder)

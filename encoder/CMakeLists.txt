@@ -3,11 +3,16 @@
 add_library(mm_encoder STATIC
   src/arc_encoder.cpp
   src/correspondence.cpp
+  src/keyframe_encoder.cpp
   src/metrics.cpp
   src/priority.cpp
   src/quadtree.cpp
   src/reference.cpp
+  src/sequence_encoder.cpp
   src/trajectory_fit.cpp)
 target_include_directories(mm_encoder PUBLIC include PRIVATE src)
-target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_decoder opencv_core opencv_imgproc)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
+target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_decoder opencv_core opencv_imgproc
+  PRIVATE PkgConfig::AOM)
 mm_project_warnings(mm_encoder)

@@ -33,7 +33,9 @@ struct Predictor {
 };
 
 // Quadtree nodes outside the image are not coded at all.
-bool inside(std::uint32_t x, std::uint32_t y, std::uint32_t w, std::uint32_t h) { return x < w && y < h; }
+bool inside(std::uint32_t x, std::uint32_t y, std::uint32_t w, std::uint32_t h) {
+  return x < w && y < h;
+}
 
 struct Encoder {
   std::uint32_t width, height;
@@ -145,8 +147,9 @@ bool drawn_before(const Block& a, const Block& b, int max_block_log2) {
 }
 
 void sort_into_drawing_order(std::vector<Block>& blocks, int max_block_log2) {
-  std::stable_sort(blocks.begin(), blocks.end(),
-                   [max_block_log2](const Block& a, const Block& b) { return drawn_before(a, b, max_block_log2); });
+  std::stable_sort(blocks.begin(), blocks.end(), [max_block_log2](const Block& a, const Block& b) {
+    return drawn_before(a, b, max_block_log2);
+  });
 }
 
 std::vector<std::uint8_t> write_block_list(const Face& face, std::uint32_t width, std::uint32_t height,
@@ -183,7 +186,8 @@ std::vector<std::uint8_t> write_block_list(const Face& face, std::uint32_t width
     content.bytes(st);
   }
   std::vector<std::uint8_t> packed(ZSTD_compressBound(content.size()));
-  const std::size_t n = ZSTD_compress(packed.data(), packed.size(), content.data().data(), content.size(), zstd_level);
+  const std::size_t n =
+      ZSTD_compress(packed.data(), packed.size(), content.data().data(), content.size(), zstd_level);
   packed.resize(ZSTD_isError(n) ? 0 : n);
 
   ByteWriter out;
@@ -234,12 +238,12 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   ByteReader quadratic(stream[kQuadratic], stream_size[kQuadratic]);
   const std::uint32_t root = 1u << face.max_block_log2;
   for (std::uint8_t s = 0; s < face.source_count; ++s) {
-    Decoder dec{width, height, s, structure, quadratic_flags, disparity, linear, quadratic, {}, face.blocks,
-                block_count};
+    Decoder dec{width,  height,    s,  structure,   quadratic_flags, disparity,
+                linear, quadratic, {}, face.blocks, block_count};
     for (std::uint32_t y = 0; y < height && dec.ok; y += root)
       for (std::uint32_t x = 0; x < width && dec.ok; x += root) dec.node(x, y, face.max_block_log2);
-    if (!dec.ok || !dec.structure.ok() || !dec.quadratic_flags.ok() || !dec.disparity.ok() || !dec.linear.ok() ||
-        !dec.quadratic.ok())
+    if (!dec.ok || !dec.structure.ok() || !dec.quadratic_flags.ok() || !dec.disparity.ok() ||
+        !dec.linear.ok() || !dec.quadratic.ok())
       return error = "block list of source " + std::to_string(s) + " is malformed or out of range", false;
     // Carry the readers' positions on to the next source; bit streams
     // restart on a byte boundary.
@@ -255,8 +259,8 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
     linear = dec.linear;
     quadratic = dec.quadratic;
   }
-  if (stream_size[kStructure] || stream_size[kQuadraticFlags] || disparity.remaining() || linear.remaining() ||
-      quadratic.remaining())
+  if (stream_size[kStructure] || stream_size[kQuadraticFlags] || disparity.remaining() ||
+      linear.remaining() || quadratic.remaining())
     return error = "block list has data after its last block", false;
   if (face.blocks.size() != block_count)
     return error = "block list holds " + std::to_string(face.blocks.size()) + " blocks, header says " +

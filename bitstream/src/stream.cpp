@@ -9,7 +9,9 @@
 namespace mm::bs {
 namespace {
 
-bool type_is(const ChunkRef& c, const char* t) { return std::memcmp(c.type.data(), t, 4) == 0; }
+bool type_is(const ChunkRef& c, const char* t) {
+  return std::memcmp(c.type.data(), t, 4) == 0;
+}
 
 std::string type_name(const std::array<char, 4>& t) {
   std::string s;
@@ -52,9 +54,11 @@ bool read_header_fields(ByteReader& r, SequenceHeader& h, std::string& error) {
     return error = "SEQH: frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                    " is outside 1..16384",
            false;
-  if (h.pixel_format != 0) return error = "SEQH: unknown pixel_format " + std::to_string(h.pixel_format), false;
+  if (h.pixel_format != 0)
+    return error = "SEQH: unknown pixel_format " + std::to_string(h.pixel_format), false;
   if (h.full_range > 1) return error = "SEQH: full_range must be 0 or 1", false;
-  if (h.frame_rate_num == 0 || h.frame_rate_den == 0) return error = "SEQH: frame rate must be positive", false;
+  if (h.frame_rate_num == 0 || h.frame_rate_den == 0)
+    return error = "SEQH: frame rate must be positive", false;
   if (h.frame_count < 1 || h.frame_count > kMaxFrames) return error = "SEQH: frame_count out of range", false;
   if (h.node_count < 1 || h.node_count > kMaxNodes) return error = "SEQH: node_count out of range", false;
   if (h.face_count > kMaxFaces) return error = "SEQH: face_count out of range", false;
@@ -120,6 +124,7 @@ void StreamWriter::face(const Face& f, int zstd_level) {
   w.u8(f.source_count);
   for (int s = 0; s < f.source_count; ++s) w.u32(f.node_ids[std::size_t(s)]);
   w.u8(f.motion_model);
+  w.u8(f.resampling);
   w.u8(f.max_block_log2);
   w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
   chunk("FACE", f.face_id, w.data());
@@ -170,13 +175,16 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
   while (pos < size) {
     ChunkRef c;
     c.offset = pos;
-    if (size - pos < 12) return error = "stream is truncated inside the chunk at offset " + std::to_string(pos), false;
+    if (size - pos < 12)
+      return error = "stream is truncated inside the chunk at offset " + std::to_string(pos), false;
     ByteReader r(data + pos, size - pos);
     c.size = r.u32();
     std::memcpy(c.type.data(), r.take(4), 4);
     const std::string where = type_name(c.type) + " chunk at offset " + std::to_string(pos);
-    if (c.size > kMaxChunkSize) return error = where + ": size " + std::to_string(c.size) + " exceeds the limit", false;
-    if (r.remaining() < std::size_t(c.size) + 4) return error = "stream is truncated inside the " + where, false;
+    if (c.size > kMaxChunkSize)
+      return error = where + ": size " + std::to_string(c.size) + " exceeds the limit", false;
+    if (r.remaining() < std::size_t(c.size) + 4)
+      return error = "stream is truncated inside the " + where, false;
     c.payload = r.take(c.size);
     const std::uint32_t stored = r.u32();
     const std::uint32_t computed = crc32(data + pos + 4, std::size_t(c.size) + 4);
@@ -282,8 +290,10 @@ bool read_node(const ChunkRef& c, Node& n, std::string& error) {
   n.lattice_row = std::int32_t(r.u32());
   n.keyframe_codec = std::uint8_t(r.u8());
   const std::uint32_t payload_size = r.u32();
-  if (!r.ok() || r.remaining() != payload_size) return error = where + ": keyframe payload size is wrong", false;
-  if (n.keyframe_codec > 1) return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
+  if (!r.ok() || r.remaining() != payload_size)
+    return error = where + ": keyframe payload size is wrong", false;
+  if (n.keyframe_codec > 1)
+    return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
   const std::uint8_t* p = r.take(payload_size);
   n.payload.assign(p, p + payload_size);
   return true;
@@ -300,13 +310,17 @@ bool read_face(const ChunkRef& c, const SequenceHeader& header, std::uint32_t no
   for (int s = 0; s < f.source_count; ++s) {
     f.node_ids[std::size_t(s)] = r.u32();
     if (r.ok() && f.node_ids[std::size_t(s)] >= node_count)
-      return error = where + ": names node " + std::to_string(f.node_ids[std::size_t(s)]) + ", which does not exist",
+      return error = where + ": names node " + std::to_string(f.node_ids[std::size_t(s)]) +
+                     ", which does not exist",
              false;
   }
   f.motion_model = std::uint8_t(r.u8());
+  f.resampling = std::uint8_t(r.u8());
   f.max_block_log2 = std::uint8_t(r.u8());
   if (!r.ok()) return error = where + ": truncated face header", false;
-  if (f.motion_model != 0) return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
+  if (f.motion_model != 0)
+    return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
+  if (f.resampling > 1) return error = where + ": unknown resampling " + std::to_string(f.resampling), false;
   if (f.max_block_log2 > kMaxBlockLog2) return error = where + ": max_block_log2 exceeds 8", false;
   std::string why;
   if (!read_block_list(r.position(), r.remaining(), header.width, header.height, f, why))

@@ -17,8 +17,8 @@ namespace {
 constexpr int kAv1MaxDimension = 65536;
 
 // AV1 OBU types (AV1 spec 6.2.2).
-constexpr unsigned kObuSequenceHeader = 1, kObuTemporalDelimiter = 2, kObuFrameHeader = 3,
-                   kObuTileGroup = 4, kObuFrame = 6;
+constexpr unsigned kObuSequenceHeader = 1, kObuTemporalDelimiter = 2, kObuFrameHeader = 3, kObuTileGroup = 4,
+                   kObuFrame = 6;
 
 std::string size_text(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -78,16 +78,18 @@ bool decode_lossless(const std::uint8_t* data, std::size_t size, int width, int 
     return fail(error, std::string("lossless keyframe: malformed or truncated zstd frame (") +
                            ZSTD_getErrorName(frame_size) + ")");
   if (frame_size != size)
-    return fail(error, "lossless keyframe: zstd frame is " + std::to_string(frame_size) + " bytes but the payload is " +
-                           std::to_string(size) + " (exactly one frame expected)");
+    return fail(error, "lossless keyframe: zstd frame is " + std::to_string(frame_size) +
+                           " bytes but the payload is " + std::to_string(size) +
+                           " (exactly one frame expected)");
 
   std::vector<std::uint8_t> residuals(expected);
   const std::size_t got = ZSTD_decompress(residuals.data(), residuals.size(), data, size);
   if (ZSTD_isError(got))
-    return fail(error, std::string("lossless keyframe: zstd decompression failed (") + ZSTD_getErrorName(got) + ")");
+    return fail(error,
+                std::string("lossless keyframe: zstd decompression failed (") + ZSTD_getErrorName(got) + ")");
   if (got != expected)
-    return fail(error, "lossless keyframe: zstd frame decompressed to " + std::to_string(got) + " bytes, expected " +
-                           std::to_string(expected));
+    return fail(error, "lossless keyframe: zstd frame decompressed to " + std::to_string(got) +
+                           " bytes, expected " + std::to_string(expected));
   reconstruct_in_place(residuals.data(), width, height, out);
   return true;
 }
@@ -110,8 +112,8 @@ bool check_obus(const std::uint8_t* data, std::size_t size, std::string& error) 
     const std::size_t obu_start = pos;
     const std::uint8_t header = data[pos++];
     const unsigned type = (header >> 3) & 15u;
-    const std::string where = "AV1 keyframe: OBU " + std::to_string(index) + " (type " + std::to_string(type) +
-                              ", at byte " + std::to_string(obu_start) + ")";
+    const std::string where = "AV1 keyframe: OBU " + std::to_string(index) + " (type " +
+                              std::to_string(type) + ", at byte " + std::to_string(obu_start) + ")";
     if (header & 0x80) return fail(error, where + ": obu_forbidden_bit is set");
     if (header & 0x04) return fail(error, where + ": obu_extension_flag is 1 (not allowed)");
     if (!(header & 0x02)) return fail(error, where + ": obu_has_size_field is 0 (not allowed)");
@@ -127,8 +129,9 @@ bool check_obus(const std::uint8_t* data, std::size_t size, std::string& error) 
     if (!done) return fail(error, where + ": obu_size longer than 8 bytes");
     if (obu_size > 0xFFFFFFFFu) return fail(error, where + ": obu_size exceeds 2^32 - 1");
     if (obu_size > size - pos)
-      return fail(error, where + ": obu_size " + std::to_string(obu_size) + " runs past the end of the payload (" +
-                             std::to_string(size - pos) + " bytes left)");
+      return fail(error, where + ": obu_size " + std::to_string(obu_size) +
+                             " runs past the end of the payload (" + std::to_string(size - pos) +
+                             " bytes left)");
     pos += std::size_t(obu_size);
 
     Expect next = kEnd;
@@ -158,21 +161,27 @@ bool check_obus(const std::uint8_t* data, std::size_t size, std::string& error) 
     ++index;
   }
   if (expect != kEnd && expect != kTileGroupOrEnd)
-    return fail(error, std::string("AV1 keyframe: payload ends where ") + kWanted[expect] + " OBU was expected");
+    return fail(error,
+                std::string("AV1 keyframe: payload ends where ") + kWanted[expect] + " OBU was expected");
   return true;
 }
 
-// dav1d's log messages go into the error text instead of stderr.
+// dav1d's log messages go into the error text instead of stderr (the first
+// few, joined by "; ").
 struct LogSink {
-  std::string last;
+  std::string text;
+  int count = 0;
 };
 
 void log_callback(void* cookie, const char* format, va_list ap) {
+  LogSink& log = *static_cast<LogSink*>(cookie);
+  if (++log.count > 4) return;
   char buffer[256];
   std::vsnprintf(buffer, sizeof buffer, format, ap);
-  std::string& last = static_cast<LogSink*>(cookie)->last;
-  last = buffer;
-  while (!last.empty() && (last.back() == '\n' || last.back() == '\r')) last.pop_back();
+  std::string line = buffer;
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+  if (!log.text.empty()) log.text += "; ";
+  log.text += line;
 }
 
 void no_free(const std::uint8_t*, void*) {}  // the payload belongs to the caller
@@ -191,7 +200,7 @@ struct Dav1dSession {
 
 std::string dav1d_failure(const char* what, int code, const LogSink& log) {
   std::string message = std::string("AV1 keyframe: ") + what + " failed (" + std::strerror(-code) + ")";
-  if (!log.last.empty()) message += ": dav1d: " + log.last;
+  if (!log.text.empty()) message += ": dav1d: " + log.text;
   return message;
 }
 
@@ -218,7 +227,8 @@ bool check_picture(const Dav1dPicture& p, int width, int height, std::string& er
   if (seq->profile != 1)
     return fail(error, "AV1 keyframe: seq_profile is " + std::to_string(seq->profile) + ", expected 1");
   if (p.p.layout != DAV1D_PIXEL_LAYOUT_I444 || seq->layout != DAV1D_PIXEL_LAYOUT_I444)
-    return fail(error, "AV1 keyframe: picture is not 4:4:4 (mono_chrome 0, subsampling_x 0, subsampling_y 0)");
+    return fail(error,
+                "AV1 keyframe: picture is not 4:4:4 (mono_chrome 0, subsampling_x 0, subsampling_y 0)");
   if (p.p.bpc != 8 || seq->hbd != 0)
     return fail(error, "AV1 keyframe: BitDepth is " + std::to_string(p.p.bpc) + ", expected 8");
   if (seq->mtrx != DAV1D_MC_SMPTE_YCGCO)

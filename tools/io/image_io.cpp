@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <string>
@@ -118,10 +119,22 @@ void write_depth_exr(const fs::path& path, const DepthImage& depth) {
 }
 
 void write_text_file(const fs::path& path, const std::string& text) {
+  write_binary_file(path, std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+
+std::vector<std::uint8_t> read_binary_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, fs::exists(path) ? "cannot open file" : "file not found");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) fail(path, "read error");
+  return bytes;
+}
+
+void write_binary_file(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
   const fs::path tmp = temporary_sibling(path);
   {
     std::ofstream out(tmp, std::ios::binary);
-    out << text;
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     out.flush();
     if (!out) {
       std::error_code ec;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "mm/image.h"
 
@@ -30,7 +31,11 @@ DepthImage read_depth(const std::filesystem::path& path);
 void write_png(const std::filesystem::path& path, const RgbImage& image);
 void write_depth_exr(const std::filesystem::path& path, const DepthImage& depth);
 
-// Writes `text` to `path` atomically, the same way.
+// Writes `text` or `bytes` to `path` atomically, the same way.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
+void write_binary_file(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes);
+
+// Reads a whole file; ImageError naming the file if it cannot.
+std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path);
 
 }  // namespace mm::io

@@ -36,7 +36,8 @@ class StreamWriter {
   std::size_t size() const { return bytes_.size(); }
 
  private:
-  void chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload, bool indexed = true);
+  void chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload,
+             bool indexed = true);
   SequenceHeader header_;
   std::vector<std::uint8_t> bytes_;
   std::vector<IndexEntry> index_;
@@ -46,8 +47,8 @@ class StreamWriter {
 // node, face and frame record is. Every chunk's CRC has been checked.
 struct StreamMap {
   SequenceHeader header;
-  std::vector<ChunkRef> nodes;   // by node_id
-  std::vector<ChunkRef> faces;   // by face_id
+  std::vector<ChunkRef> nodes;      // by node_id
+  std::vector<ChunkRef> faces;      // by face_id
   std::vector<FrameRecord> frames;  // by frame_index, all parsed
   std::size_t chunk_count = 0;
 };

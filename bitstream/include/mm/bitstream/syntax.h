@@ -69,6 +69,7 @@ struct Face {
   std::uint8_t source_count = 2;
   std::array<std::uint32_t, 3> node_ids{};
   std::uint8_t motion_model = 0;  // 0: polynomial trajectories
+  std::uint8_t resampling = 1;    // 0: nearest pixel, 1: bilinear at 1/16 px
   std::uint8_t max_block_log2 = 5;
   std::vector<Block> blocks;
 };

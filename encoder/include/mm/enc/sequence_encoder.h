@@ -1,0 +1,52 @@
+// Encodes a whole sequence into one stream: keyframes every `keyint` frames
+// (and at the last frame), an arc between each pair of neighbouring
+// keyframes, and a frame record per frame.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "mm/enc/arc_encoder.h"
+#include "mm/enc/keyframe_encoder.h"
+#include "mm/enc/source.h"
+
+namespace mm::enc {
+
+struct SequenceSettings {
+  int keyint = 8;
+  ArcSettings arc;
+  KeyframeSettings keyframe;
+  bool bilinear = true;  // the faces' resampling
+  std::uint32_t fps_num = 30, fps_den = 1;
+  int zstd_level = 19;  // block lists
+};
+
+// What the encoder needs of the input, frame by frame.
+struct FrameSource {
+  std::size_t frame_count = 0;
+  int width = 0, height = 0;
+  std::function<Camera(std::size_t)> camera;
+  // Colour and depth of a frame that becomes a keyframe.
+  std::function<void(std::size_t, RgbImage&, DepthImage&)> load;
+  // Lattice position of a frame, for the informative node record.
+  std::function<std::pair<int, int>(std::size_t)> lattice;
+};
+
+struct SequenceStats {
+  std::size_t frames = 0, keyframes = 0, faces = 0;
+  std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
+  std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0;
+  std::size_t priority_violations = 0;
+  double seconds = 0;
+  std::vector<std::size_t> keyframe_indices;
+};
+
+using EncodeProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint);
+
+std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
+                                          SequenceStats& stats, const EncodeProgress& progress = {});
+
+}  // namespace mm::enc

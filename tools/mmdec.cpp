@@ -1,0 +1,331 @@
+// mmdec: a morph-map stream in; PNG frames, YUV4MPEG2, per-frame MD5s or
+// PSNR against the original renders out. Built only on the public C API.
+#include "mmdec/mmdec.h"
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/cli_util.h"
+#include "common/md5.h"
+#include "common/y4m_writer.h"
+#include "input/sequence_reader.h"
+#include "io/image_io.h"
+#include "mm/enc/metrics.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// The picture as an mm::RgbImage (a copy: pictures may have a stride).
+mm::RgbImage to_image(const MmdecPicture& p) {
+  mm::RgbImage img(int(p.width), int(p.height));
+  for (std::uint32_t y = 0; y < p.height; ++y)
+    std::copy_n(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3, img.at(0, int(y)));
+  return img;
+}
+
+// MD5 of the visible area: rows top to bottom, R, G, B per pixel (spec.md 5.5).
+std::string picture_md5(const MmdecPicture& p) {
+  mm::cli::Md5 md5;
+  for (std::uint32_t y = 0; y < p.height; ++y)
+    md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
+  const auto digest = md5.finish();
+  static const char* hex = "0123456789abcdef";
+  std::string s;
+  for (std::uint8_t b : digest) {
+    s += hex[b >> 4];
+    s += hex[b & 15];
+  }
+  return s;
+}
+
+std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_range(const std::string& text,
+                                                                   std::uint32_t count) {
+  std::uint32_t a = 0, b = count - 1;
+  const auto colon = text.find(':');
+  try {
+    if (colon == std::string::npos) {
+      a = b = std::uint32_t(std::stoul(text));
+    } else {
+      if (colon > 0) a = std::uint32_t(std::stoul(text.substr(0, colon)));
+      if (colon + 1 < text.size()) b = std::uint32_t(std::stoul(text.substr(colon + 1)));
+    }
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (a > b || b >= count) return std::nullopt;
+  return std::pair{a, b};
+}
+
+struct Md5Expectation {
+  std::vector<std::pair<std::uint32_t, std::string>> lines;
+};
+
+bool read_md5_file(const std::string& path, Md5Expectation& out, std::string& error) {
+  std::ifstream in(path);
+  if (!in) return error = path + ": cannot open", false;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string md5;
+    long long frame = -1;
+    if (!(ls >> md5 >> frame) || md5.size() != 32 || frame < 0)
+      return error = path + ":" + std::to_string(n) + ": expected '<md5>  <frame>'", false;
+    out.lines.emplace_back(std::uint32_t(frame), md5);
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"mmdec: decode a morph-map stream to PNG frames, Y4M, MD5s, or PSNR against the originals",
+               "mmdec"};
+  std::string input, out_dir, y4m_path, md5_path, verify_path, psnr_json, json_path, frames_text;
+  bool md5 = false, quiet = false;
+  int threads = 0;
+  std::optional<double> view_t;
+  std::uint32_t view_face = 0;
+  app.add_option("input", input, "Stream (.mmv)")->required();
+  app.add_option("-o,--output", out_dir,
+                 "Write one PNG per frame into this directory (000000.png, ...); "
+                 "with --t, the PNG file of the view");
+  app.add_option("--y4m", y4m_path, "Write YUV4MPEG2 (4:4:4, BT.709 limited) to FILE, or - for stdout");
+  app.add_flag("--md5", md5, "Print '<md5>  <frame>' per frame (MD5 of the RGB bytes, spec.md 5.5)");
+  app.add_option("--verify", verify_path, "Check frames against an MD5 file; exit 1 at the first mismatch");
+  app.add_option("--psnr", psnr_json,
+                 "Compare with the originals of this transforms.json (per frame and mean)");
+  app.add_option("--json", json_path, "With --psnr: write the per-frame figures as JSON");
+  app.add_option("--frames", frames_text, "Only frames A:B (inclusive; A: or :B leave one end open)");
+  app.add_option("--t", view_t, "Synthesise the view of --face at this t in [0, 1] instead of coded frames");
+  app.add_option("--face", view_face, "Face for --t")->capture_default_str();
+  app.add_option("--threads", threads, "Decoder threads (0: automatic); never changes the output");
+  app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<std::uint8_t> bytes;
+  try {
+    bytes = mm::io::read_binary_file(input);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 1;
+  }
+  MmdecSettings settings;
+  mmdec_default_settings(&settings);
+  settings.n_threads = threads;
+  MmdecContext* ctx = nullptr;
+  if (const int r = mmdec_open(&ctx, bytes.data(), bytes.size(), &settings); r < 0) {
+    std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(),
+                 ctx ? mmdec_last_error(ctx) : mmdec_error_string(r));
+    mmdec_close(&ctx);
+    return 1;
+  }
+  MmdecStreamInfo info;
+  mmdec_get_info(ctx, &info);
+  int status = 0;
+
+  if (view_t) {
+    if (!(*view_t >= 0.0 && *view_t <= 1.0)) {
+      std::fprintf(stderr, "mmdec: --t %g is outside [0, 1]\n", *view_t);
+      mmdec_close(&ctx);
+      return 2;
+    }
+    MmdecPicture pic;
+    const std::uint32_t t = std::uint32_t(std::lround(*view_t * 65536.0));
+    if (mmdec_synthesize(ctx, view_face, t, &pic) < 0) {
+      std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(), mmdec_last_error(ctx));
+      mmdec_close(&ctx);
+      return 1;
+    }
+    if (md5) std::printf("%s  face%u@%u\n", picture_md5(pic).c_str(), view_face, t);
+    try {
+      if (!out_dir.empty()) mm::io::write_png(out_dir, to_image(pic));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mmdec: %s\n", e.what());
+      status = 1;
+    }
+    mmdec_picture_unref(&pic);
+    mmdec_close(&ctx);
+    return status;
+  }
+
+  std::uint32_t first = 0, last = info.frame_count - 1;
+  if (!frames_text.empty()) {
+    const auto range = parse_range(frames_text, info.frame_count);
+    if (!range) {
+      std::fprintf(stderr, "mmdec: --frames '%s' is not a range inside 0:%u\n", frames_text.c_str(),
+                   info.frame_count - 1);
+      mmdec_close(&ctx);
+      return 2;
+    }
+    std::tie(first, last) = *range;
+  }
+
+  Md5Expectation expected;
+  if (!verify_path.empty()) {
+    std::string error;
+    if (!read_md5_file(verify_path, expected, error)) {
+      std::fprintf(stderr, "mmdec: %s\n", error.c_str());
+      mmdec_close(&ctx);
+      return 2;
+    }
+  }
+  std::optional<mm::input::SequenceInfo> originals;
+  try {
+    if (!psnr_json.empty()) {
+      originals = mm::input::read_sequence(psnr_json);
+      if (originals->frames.size() != info.frame_count || std::uint32_t(originals->width) != info.width ||
+          std::uint32_t(originals->height) != info.height) {
+        std::fprintf(stderr, "mmdec: %s does not describe this stream's %u frames of %ux%u\n",
+                     psnr_json.c_str(), info.frame_count, info.width, info.height);
+        mmdec_close(&ctx);
+        return 2;
+      }
+    }
+    if (!out_dir.empty()) fs::create_directories(out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    mmdec_close(&ctx);
+    return 1;
+  }
+
+  std::FILE* y4m_file = nullptr;
+  std::string y4m_tmp;
+  if (!y4m_path.empty()) {
+    if (y4m_path == "-") {
+      y4m_file = stdout;
+    } else {
+      y4m_tmp = y4m_path + ".part";
+      y4m_file = std::fopen(y4m_tmp.c_str(), "wb");
+      if (!y4m_file) {
+        std::fprintf(stderr, "mmdec: %s: cannot create\n", y4m_tmp.c_str());
+        mmdec_close(&ctx);
+        return 1;
+      }
+    }
+  }
+  mm::cli::Y4mWriter y4m(y4m_file, int(info.width), int(info.height), int(info.frame_rate_num),
+                         int(info.frame_rate_den));
+  // stdout carries the Y4M stream when asked to, so reports go to stderr then.
+  std::FILE* report = y4m_file == stdout ? stderr : stdout;
+
+  mm::enc::PsnrAccumulator psnr_all, psnr_keys, psnr_between;
+  nlohmann::json per_frame = nlohmann::json::array();
+  double ms_keys = 0, ms_between = 0;
+  std::size_t n_keys = 0, n_between = 0;
+  mm::cli::Progress bar("mmdec", !quiet && isatty(STDERR_FILENO) != 0 && !md5);
+  std::size_t verified = 0;
+  for (std::uint32_t i = first; i <= last && status == 0; ++i) {
+    MmdecFrameInfo fi;
+    mmdec_get_frame_info(ctx, i, &fi);
+    MmdecPicture pic;
+    const auto t0 = Clock::now();
+    if (mmdec_decode_frame(ctx, i, &pic) < 0) {
+      std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", input.c_str(), i, mmdec_last_error(ctx));
+      status = 1;
+      break;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const bool key = fi.kind == MMDEC_FRAME_NODE;
+    (key ? ms_keys : ms_between) += ms;
+    ++(key ? n_keys : n_between);
+    try {
+      const std::string digest = (md5 || !verify_path.empty()) ? picture_md5(pic) : "";
+      if (md5) std::fprintf(report, "%s  %u\n", digest.c_str(), i);
+      if (!verify_path.empty()) {
+        for (const auto& [frame, want] : expected.lines) {
+          if (frame != i) continue;
+          ++verified;
+          if (want != digest) {
+            std::fprintf(stderr, "mmdec: frame %u: MD5 %s, expected %s (%s)\n", i, digest.c_str(),
+                         want.c_str(), verify_path.c_str());
+            status = 1;
+          }
+        }
+      }
+      if (!out_dir.empty()) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%06u.png", i);
+        mm::io::write_png(fs::path(out_dir) / name, to_image(pic));
+      }
+      if (y4m_file && !y4m.write_frame(to_image(pic))) {
+        std::fprintf(stderr, "mmdec: %s: write error\n", y4m_path.c_str());
+        status = 1;
+      }
+      if (originals) {
+        const mm::input::FrameData truth = mm::input::load_frame(*originals, i);
+        const mm::enc::Psnr p = mm::enc::psnr(to_image(pic), truth.color);
+        psnr_all.add(p);
+        (key ? psnr_keys : psnr_between).add(p);
+        per_frame.push_back({{"frame", i},
+                             {"keyframe", key},
+                             {"psnr", p.rgb},
+                             {"psnr_r", p.r},
+                             {"psnr_g", p.g},
+                             {"psnr_b", p.b},
+                             {"decode_ms", ms}});
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mmdec: %s\n", e.what());
+      status = 1;
+    }
+    mmdec_picture_unref(&pic);
+    bar.update(int(i - first + 1), int(last - first + 1));
+  }
+  if (y4m_file && y4m_file != stdout) {
+    const bool ok = std::fclose(y4m_file) == 0 && status == 0;
+    std::error_code ec;
+    if (ok) fs::rename(y4m_tmp, y4m_path, ec);
+    if (!ok || ec) fs::remove(y4m_tmp, ec);
+  }
+  if (status == 0 && !verify_path.empty()) {
+    if (verified == 0) {
+      std::fprintf(stderr, "mmdec: %s lists none of the decoded frames\n", verify_path.c_str());
+      status = 1;
+    } else if (!quiet) {
+      std::fprintf(report, "mmdec: %zu frames match %s\n", verified, verify_path.c_str());
+    }
+  }
+  if (status == 0 && originals) {
+    auto db = [](const mm::enc::PsnrAccumulator& a) { return a.frames() ? a.total().rgb : 0.0; };
+    std::fprintf(report,
+                 "mmdec: PSNR %.2f dB over %zu frames (keyframes %.2f dB x %zu, in-betweens %.2f dB x %zu)\n",
+                 db(psnr_all), psnr_all.frames(), db(psnr_keys), psnr_keys.frames(), db(psnr_between),
+                 psnr_between.frames());
+    if (!json_path.empty()) {
+      nlohmann::json doc = {{"stream", input},
+                            {"psnr", db(psnr_all)},
+                            {"psnr_keyframes", db(psnr_keys)},
+                            {"psnr_inbetweens", db(psnr_between)},
+                            {"mean_frame_psnr", psnr_all.mean_of_frame_psnr()},
+                            {"frames", per_frame}};
+      try {
+        mm::io::write_text_file(json_path, doc.dump(2) + "\n");
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "mmdec: %s\n", e.what());
+        status = 1;
+      }
+    }
+  }
+  if (status == 0 && !quiet)
+    std::fprintf(report, "mmdec: decoded %zu keyframes (%.2f ms each) and %zu in-betweens (%.2f ms each)\n",
+                 n_keys, n_keys ? ms_keys / double(n_keys) : 0.0, n_between,
+                 n_between ? ms_between / double(n_between) : 0.0);
+  mmdec_close(&ctx);
+  return status;
+}

@@ -1,0 +1,143 @@
+// mmenc: rendered frames + depth + cameras (transforms.json) in, one
+// morph-map stream out.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "common/cli_util.h"
+#include "input/sequence_reader.h"
+#include "io/image_io.h"
+#include "mm/enc/sequence_encoder.h"
+
+namespace {
+
+nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::SequenceInfo& seq) {
+  const double pixels = double(seq.width) * seq.height;
+  return {{"frames", s.frames},
+          {"keyframes", s.keyframes},
+          {"keyframe_indices", s.keyframe_indices},
+          {"faces", s.faces},
+          {"width", seq.width},
+          {"height", seq.height},
+          {"bytes",
+           {{"total", s.bytes_total},
+            {"keyframes", s.bytes_keyframes},
+            {"maps", s.bytes_maps},
+            {"hole_pixels", s.bytes_holes},
+            {"other", s.bytes_other}}},
+          {"bytes_per_frame", s.frames ? double(s.bytes_total) / double(s.frames) : 0.0},
+          {"bits_per_pixel", s.frames ? 8.0 * double(s.bytes_total) / (double(s.frames) * pixels) : 0.0},
+          {"blocks", s.blocks},
+          {"block_pixels", s.block_pixels},
+          {"pixels_per_block", s.blocks ? double(s.block_pixels) / double(s.blocks) : 0.0},
+          {"map_bytes_per_block", s.blocks ? double(s.bytes_maps) / double(s.blocks) : 0.0},
+          {"quadratic_blocks", s.quadratic_blocks},
+          {"priority_violations", s.priority_violations},
+          {"encode_seconds", s.seconds}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mmenc: encode a rendered camera move (transforms.json + colour + depth) into a morph-map stream",
+      "mmenc"};
+  std::string input, output, stats_path, fps_text = "30";
+  int keyint = 8, quality = 80, speed = 6, max_block = 32;
+  double threshold = 1.0, quadratic_tolerance = 0.25;
+  bool lossless = false, nearest = false, no_quadratic = false, quiet = false;
+  app.add_option("input", input, "transforms.json of the sequence")->required();
+  app.add_option("-o,--output", output, "Output stream (.mmv)")->required();
+  app.add_option("--keyint", keyint, "Frames from one keyframe to the next")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_option("--threshold", threshold, "Quadtree threshold: largest offset spread in a block, px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--max-block", max_block, "Largest block side (power of two, 1..256)")
+      ->capture_default_str();
+  app.add_flag("--lossless", lossless, "Lossless keyframes (MED prediction + zstd)");
+  app.add_option("--quality", quality, "Lossy keyframe quality, 0..100 (AV1 intra)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app.add_option("--speed", speed, "AV1 encoder speed (libaom cpu-used), 0..9")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 9));
+  app.add_option("--quadratic-tolerance", quadratic_tolerance,
+                 "Add a quadratic term where the linear trajectory misses by more than this, px")
+      ->capture_default_str();
+  app.add_flag("--no-quadratic", no_quadratic, "Linear trajectories only (the paper's model)");
+  app.add_flag("--nearest", nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
+  app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
+  app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
+  app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
+  CLI11_PARSE(app, argc, argv);
+
+  if (max_block < 1 || max_block > 256 || (max_block & (max_block - 1))) {
+    std::fprintf(stderr, "mmenc: --max-block %d is not a power of two in 1..256\n", max_block);
+    return 2;
+  }
+  mm::enc::SequenceSettings settings;
+  unsigned num = 0, den = 1;
+  if (std::sscanf(fps_text.c_str(), "%u/%u", &num, &den) < 1 || num == 0 || den == 0) {
+    std::fprintf(stderr, "mmenc: --fps '%s' is not N or N/D\n", fps_text.c_str());
+    return 2;
+  }
+  settings.fps_num = num;
+  settings.fps_den = den;
+  settings.keyint = keyint;
+  settings.arc.threshold_px = threshold;
+  settings.arc.allow_quadratic = !no_quadratic;
+  settings.arc.quadratic_tolerance_px = quadratic_tolerance;
+  settings.arc.max_block_log2 = 0;
+  while ((1 << settings.arc.max_block_log2) < max_block) ++settings.arc.max_block_log2;
+  settings.keyframe.lossless = lossless;
+  settings.keyframe.quality = quality;
+  settings.keyframe.speed = speed;
+  settings.bilinear = !nearest;
+
+  try {
+    const mm::input::SequenceInfo seq = mm::input::read_sequence(input);
+    if (seq.width > 16384 || seq.height > 16384) {
+      std::fprintf(stderr, "mmenc: %s: frames of %dx%d exceed the format's 16384 limit\n", input.c_str(),
+                   seq.width, seq.height);
+      return 1;
+    }
+    mm::enc::FrameSource source;
+    source.frame_count = seq.frames.size();
+    source.width = seq.width;
+    source.height = seq.height;
+    source.camera = [&](std::size_t i) { return seq.frames[i].camera; };
+    source.load = [&](std::size_t i, mm::RgbImage& color, mm::DepthImage& depth) {
+      mm::input::FrameData f = mm::input::load_frame(seq, i);
+      color = std::move(f.color);
+      depth = std::move(f.depth);
+    };
+    source.lattice = [&](std::size_t i) {
+      return std::pair{seq.frames[i].lattice_col, seq.frames[i].lattice_row};
+    };
+    mm::cli::Progress bar("mmenc", !quiet && isatty(STDERR_FILENO) != 0);
+    mm::enc::SequenceStats stats;
+    const std::vector<std::uint8_t> stream = mm::enc::encode_sequence(
+        source, settings, stats,
+        [&](std::size_t done, std::size_t total) { bar.update(int(done), int(total)); });
+    mm::io::write_binary_file(output, stream);
+    if (!stats_path.empty()) mm::io::write_text_file(stats_path, stats_json(stats, seq).dump(2) + "\n");
+    if (!quiet)
+      std::printf(
+          "mmenc: %zu frames (%zu keyframes) -> %s: %zu bytes (keyframes %zu, maps %zu, other %zu), "
+          "%.0f bytes/frame, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
+          stats.frames, stats.keyframes, output.c_str(), stats.bytes_total, stats.bytes_keyframes,
+          stats.bytes_maps, stats.bytes_other, double(stats.bytes_total) / double(stats.frames), stats.blocks,
+          stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
+          stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmenc: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
