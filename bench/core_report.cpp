@@ -42,17 +42,20 @@ int main(int argc, char** argv) {
 
   std::printf("%dx%d, keyframes %d frames apart (frames 0 and %d of a 60-frame path)\n", width, height,
               spacing, spacing);
-  std::printf("%-6s %5s %9s %6s %8s %8s %8s %8s %8s %8s %8s %8s %9s\n", "path", "thr", "px/block", "quad",
-              "nearest", "bilin", "exact", "zbuf", "repeat", "dec_ms", "zbuf_ms", "speedup", "prio_viol");
+  std::printf("%-6s %3s %5s %9s %6s %8s %8s %8s %8s %8s %8s %8s %8s %9s\n", "path", "mod", "thr", "px/block",
+              "quad", "nearest", "bilin", "exact", "zbuf", "repeat", "dec_ms", "zbuf_ms", "speedup",
+              "prio_viol");
   for (const std::string& name : paths) {
     const auto kind = mm::scene::parse_path_kind(name);
     if (!kind) return 2;
     const mm::testing::MuseumArc arc = mm::testing::render_museum_arc(*kind, 60, 0, spacing, width, height);
     mm::enc::MorphMap ab, ba;
     mm::enc::morph_maps(arc.a(), arc.b(), ab, ba);
-    for (double thr : {1.0, 2.0}) {
+    for (const auto& [thr, model] :
+         {std::pair{1.0, 0}, std::pair{2.0, 0}, std::pair{1.0, 1}, std::pair{2.0, 1}}) {
       mm::enc::ArcSettings settings;
       settings.threshold_px = thr;
+      settings.motion_model = model;
       const mm::enc::ArcEncoding enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings);
       const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
       mm::enc::PsnrAccumulator nearest, bilinear, exact, zbuf, repeat;
@@ -61,7 +64,8 @@ int main(int argc, char** argv) {
       for (int k = 1; k < spacing; ++k) {
         const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
         const std::uint32_t t = enc.t[std::size_t(k - 1)];
-        const mm::dec::FrameParams params = mm::dec::arc_params(t);
+        const mm::dec::FrameParams params =
+            mm::dec::face_params(enc.face, t, model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr);
         mm::RgbImage out;
         mm::dec::SynthesisOptions opt;
         dec_ms += median_ms([&] { mm::dec::synthesize(enc.face, sources, params, opt, scratch, out); }, 5);
@@ -77,8 +81,8 @@ int main(int argc, char** argv) {
         repeat.add(mm::enc::psnr(k * 2 <= spacing ? *sources[0] : *sources[1], truth));
       }
       const int n = spacing - 1;
-      std::printf("%-6s %5.1f %9.1f %6zu %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %7.1fx %9zu\n",
-                  name.c_str(), thr, 1.0 / enc.stats.blocks_per_pixel(), enc.stats.quadratic_blocks,
+      std::printf("%-6s %3d %5.1f %9.1f %6zu %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %7.1fx %9zu\n",
+                  name.c_str(), model, thr, 1.0 / enc.stats.blocks_per_pixel(), enc.stats.quadratic_blocks,
                   nearest.total().rgb, bilinear.total().rgb, exact.total().rgb, zbuf.total().rgb,
                   repeat.total().rgb, dec_ms / n, zbuf_ms / n, zbuf_ms / dec_ms,
                   enc.stats.priority_violations);

@@ -4,8 +4,8 @@ add_library(mm_encoder STATIC
   src/arc_encoder.cpp
   src/correspondence.cpp
   src/keyframe_encoder.cpp
-  src/metrics.cpp
   src/priority.cpp
+  src/projective_model.cpp
   src/quadtree.cpp
   src/reference.cpp
   src/sequence_encoder.cpp
@@ -16,3 +16,11 @@ pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
 target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_decoder opencv_core opencv_imgproc
   PRIVATE PkgConfig::AOM)
 mm_project_warnings(mm_encoder)
+
+# Quality metrics on their own, so tools that only measure need not link the
+# encoder.
+add_library(mm_metrics STATIC src/metrics.cpp)
+target_include_directories(mm_metrics PUBLIC include)
+target_link_libraries(mm_metrics PUBLIC mm_image opencv_core opencv_imgproc)
+mm_project_warnings(mm_metrics)
+target_link_libraries(mm_encoder PUBLIC mm_metrics)

@@ -26,3 +26,9 @@ mm_add_test(decoder_core_test SOURCES decoder_core_test.cpp LIBS mm_decoder)
 mm_add_test(bitstream_test SOURCES bitstream_test.cpp LIBS mm_bitstream mm_encoder mm_scene)
 target_include_directories(bitstream_test PRIVATE support)
 mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common)
+mm_add_test(codec_stream_test SOURCES codec_stream_test.cpp LIBS mm_encoder mm_decoder mm_scene)
+target_include_directories(codec_stream_test PRIVATE support)
+
+add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)

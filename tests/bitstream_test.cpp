@@ -48,7 +48,8 @@ TEST(BlockList, OrbitFaceRoundTripsExactly) {
   std::string error;
   ASSERT_TRUE(mm::bs::read_block_list(bytes.data(), bytes.size(), 320, 180, back, error)) << error;
   ASSERT_EQ(back.blocks.size(), enc.face.blocks.size());
-  for (std::size_t i = 0; i < back.blocks.size(); ++i) ASSERT_TRUE(same(back.blocks[i], enc.face.blocks[i])) << i;
+  for (std::size_t i = 0; i < back.blocks.size(); ++i)
+    ASSERT_TRUE(same(back.blocks[i], enc.face.blocks[i])) << i;
   std::printf("orbit 320x180: %zu blocks (%zu quadratic) in %zu bytes, %.2f bytes per block\n",
               enc.face.blocks.size(), enc.stats.quadratic_blocks, bytes.size(),
               double(bytes.size()) / double(enc.face.blocks.size()));
@@ -94,7 +95,7 @@ std::vector<std::uint8_t> tiny_stream() {
   mm::bs::Node n;
   n.payload = {1, 2, 3};
   w.node(n);
-  for (std::uint32_t i = 0; i < 2; ++i) w.frame({i, mm::bs::FrameType::node, 0, 0});
+  for (std::uint32_t i = 0; i < 2; ++i) w.frame({i, mm::bs::FrameType::node, 0, 0, {}});
   return w.finish();
 }
 

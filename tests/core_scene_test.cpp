@@ -51,7 +51,9 @@ Quality in_between_quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc
     const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
     const std::uint32_t t = enc.t[std::size_t(k - 1)];
     mm::RgbImage out;
-    mm::dec::synthesize(enc.face, sources, mm::dec::arc_params(t), options, scratch, out);
+    const auto* exact_params = enc.face.motion_model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr;
+    mm::dec::synthesize(enc.face, sources, mm::dec::face_params(enc.face, t, exact_params), options, scratch,
+                        out);
     codec.add(mm::enc::psnr(out, truth));
     exact.add(mm::enc::psnr(
         mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth));
@@ -172,6 +174,29 @@ TEST(CoreScene, InBetweensWithin1dBOfExactReprojection) {
     EXPECT_GE(q.codec, q.exact - 1.0) << path;
     EXPECT_GE(qb.codec, q.exact - 1.0) << path;
   }
+}
+
+TEST(CoreScene, ProjectiveModelKeepsACurvedWalkAtExactReprojectionQuality) {
+  // Keys 16 frames apart on the walk: 8 degrees of turn and 0.5 m forward,
+  // where polynomials in t fall behind.
+  const MuseumArc& arc = arc_of("walk", 60, 16);
+  mm::enc::ArcSettings trajectory, projective, automatic;
+  projective.motion_model = 1;
+  automatic.motion_model = -1;
+  const auto et = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), trajectory);
+  const auto ep = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), projective);
+  const auto ea = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), automatic);
+  ASSERT_EQ(ep.face.motion_model, 1);
+  const Quality qt = in_between_quality(arc, et), qp = in_between_quality(arc, ep);
+  std::printf(
+      "walk, keys 16 apart: trajectories %.2f dB (model error %.3f px), projective %.2f dB (%.3f px), "
+      "exact reprojection %.2f dB; %zu priority violations\n",
+      qt.codec, et.stats.model_error_px[0], qp.codec, ep.stats.model_error_px[1], qp.exact,
+      ep.stats.priority_violations);
+  EXPECT_GE(qp.codec, qp.exact - 1.0);
+  EXPECT_GE(qp.codec, qt.codec + 2.0);
+  EXPECT_EQ(ea.face.motion_model, 1) << "auto must pick the closer model";
+  EXPECT_EQ(ep.stats.priority_violations, 0u);
 }
 
 TEST(CoreScene, StillCameraSendsNoBlocksAndDecodesToTheKeyframe) {

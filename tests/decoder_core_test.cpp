@@ -48,6 +48,42 @@ TEST(Trajectory, LargestCoefficientsDoNotOverflow) {
   EXPECT_EQ(trajectory_displacement(-c, -c, 65536), -2 * c);
 }
 
+TEST(Projective, IdentityLeavesAnchorsInPlaceAndTheEpipoleMovesByParallax) {
+  mm::bs::ProjectiveParams p = mm::bs::identity_projective();
+  std::int32_t dx = 1, dy = 1;
+  ASSERT_TRUE(mm::bs::projective_displacement(p, 100 * 16 + 8, 50 * 16, 1234, dx, dy));
+  EXPECT_EQ(dx, 0);
+  EXPECT_EQ(dy, 0);
+  // e = (2^28 * 16 * 3 / 1000, 0, 0): 3 px per 1000 parallax steps.
+  p.e[0] = (std::int64_t(1) << 28) * 16 * 3 / 1000;
+  ASSERT_TRUE(mm::bs::projective_displacement(p, 100 * 16, 50 * 16, 1000, dx, dy));
+  EXPECT_EQ(dx, 48);  // 3 px in 1/16 px
+  EXPECT_EQ(dy, 0);
+  // Behind the camera: not drawn.
+  p.m[8] = -p.m[8];
+  EXPECT_FALSE(mm::bs::projective_displacement(p, 0, 0, 0, dx, dy));
+}
+
+TEST(Projective, ExtremeParamsStayInsideTheDisplacementBound) {
+  mm::bs::ProjectiveParams p;
+  for (int i = 0; i < 9; ++i)
+    p.m[i] = (i % 3 == 2) ? mm::bs::kMaxProjectiveShift : mm::bs::kMaxProjectiveLinear;
+  p.m[6] = p.m[7] = 0;
+  p.m[8] = 1;  // nearly at infinity: huge quotients, clamped
+  p.e[0] = p.e[1] = mm::bs::kMaxProjectiveEpipole;
+  p.e[2] = 0;
+  std::int32_t dx = 0, dy = 0;
+  ASSERT_TRUE(mm::bs::projective_displacement(p, 16383 * 16, 16383 * 16, 65535, dx, dy));
+  EXPECT_EQ(dx, mm::bs::kMaxDisplacement);
+  EXPECT_EQ(dy, mm::bs::kMaxDisplacement);
+  // The most negative corner: every term at its negative bound.
+  for (auto& m : p.m) m = -m;
+  p.m[8] = 1;
+  p.e[0] = p.e[1] = -mm::bs::kMaxProjectiveEpipole;
+  ASSERT_TRUE(mm::bs::projective_displacement(p, 16383 * 16, 16383 * 16, 65535, dx, dy));
+  EXPECT_EQ(dx, -mm::bs::kMaxDisplacement);
+}
+
 TEST(ArcParams, WeightsFollowTAndNeverVanish) {
   const auto mid = mm::dec::arc_params(1u << 15);
   EXPECT_EQ(mid.sources[0].weight, 128u);

@@ -276,7 +276,7 @@ TEST(Av1Keyframe, YCgCoRoundTripWithoutCompression) {
     for (int c = 0; c < 3; ++c)
       worst = std::max(worst, std::abs(rgb[c] - img.pixels[3 * p + std::size_t(c)]));
   }
-  EXPECT_LE(worst, 2);
+  EXPECT_LE(worst, 1);  // also true over all 2^24 colours
 }
 
 TEST(Av1Keyframe, PayloadLayoutAndSignalling) {

@@ -29,6 +29,6 @@ target_link_libraries(mmenc PRIVATE mm_encoder mm_input mm_imageio CLI11::CLI11 
 mm_project_warnings(mmenc)
 
 add_executable(mmdec mmdec.cpp)
-target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_encoder CLI11::CLI11
+target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_metrics CLI11::CLI11
   nlohmann_json::nlohmann_json)
 mm_project_warnings(mmdec)

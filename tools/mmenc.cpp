@@ -36,6 +36,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"pixels_per_block", s.blocks ? double(s.block_pixels) / double(s.blocks) : 0.0},
           {"map_bytes_per_block", s.blocks ? double(s.bytes_maps) / double(s.blocks) : 0.0},
           {"quadratic_blocks", s.quadratic_blocks},
+          {"projective_faces", s.projective_faces},
           {"priority_violations", s.priority_violations},
           {"encode_seconds", s.seconds}};
 }
@@ -71,6 +72,13 @@ int main(int argc, char** argv) {
                  "Add a quadratic term where the linear trajectory misses by more than this, px")
       ->capture_default_str();
   app.add_flag("--no-quadratic", no_quadratic, "Linear trajectories only (the paper's model)");
+  std::string motion = "auto";
+  app.add_option(
+         "--motion", motion,
+         "Block motion: trajectory (linear/quadratic in t, the paper), projective (exact reprojection "
+         "of each block, rotation removed), or auto (whichever is closer per arc)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "trajectory", "projective"}));
   app.add_flag("--nearest", nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
   app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
@@ -93,6 +101,7 @@ int main(int argc, char** argv) {
   settings.arc.threshold_px = threshold;
   settings.arc.allow_quadratic = !no_quadratic;
   settings.arc.quadratic_tolerance_px = quadratic_tolerance;
+  settings.arc.motion_model = motion == "auto" ? -1 : motion == "projective" ? 1 : 0;
   settings.arc.max_block_log2 = 0;
   while ((1 << settings.arc.max_block_log2) < max_block) ++settings.arc.max_block_log2;
   settings.keyframe.lossless = lossless;

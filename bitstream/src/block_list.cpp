@@ -26,10 +26,10 @@ std::tuple<std::uint32_t, std::uint32_t, std::uint32_t> coding_key(const Block& 
   return {std::uint32_t(b.y) >> root_log2, std::uint32_t(b.x) >> root_log2, morton(b.x & mask, b.y & mask)};
 }
 
-enum Stream { kStructure, kQuadraticFlags, kDisparity, kLinear, kQuadratic, kStreamCount };
+enum Stream { kStructure, kQuadraticFlags, kDisparity, kLinear, kQuadratic, kParallax, kStreamCount };
 
 struct Predictor {
-  std::int64_t disparity = 0, lx = 0, ly = 0, qx = 0, qy = 0;
+  std::int64_t disparity = 0, lx = 0, ly = 0, qx = 0, qy = 0, parallax = 0;
 };
 
 // Quadtree nodes outside the image are not coded at all.
@@ -39,17 +39,23 @@ bool inside(std::uint32_t x, std::uint32_t y, std::uint32_t w, std::uint32_t h) 
 
 struct Encoder {
   std::uint32_t width, height;
+  std::uint8_t motion_model;
   const std::map<std::tuple<std::uint32_t, std::uint32_t, int>, const Block*>& leaves;
   const std::map<std::tuple<std::uint32_t, std::uint32_t, int>, bool>& has_descendant;
   BitWriter structure, quadratic_flags;
-  ByteWriter disparity, linear, quadratic;
+  ByteWriter disparity, linear, quadratic, parallax;
   Predictor pred;
 
   void leaf(const Block& b) {
     disparity.se(std::int64_t(b.disparity) - pred.disparity);
+    pred.disparity = b.disparity;
+    if (motion_model == 1) {
+      parallax.se(std::int64_t(b.parallax) - pred.parallax);
+      pred.parallax = b.parallax;
+      return;
+    }
     linear.se(b.linear_x - pred.lx);
     linear.se(b.linear_y - pred.ly);
-    pred.disparity = b.disparity;
     pred.lx = b.linear_x;
     pred.ly = b.linear_y;
     quadratic_flags.bit(b.has_quadratic);
@@ -81,9 +87,9 @@ struct Encoder {
 
 struct Decoder {
   std::uint32_t width, height;
-  std::uint8_t source;
+  std::uint8_t source, motion_model;
   BitReader structure, quadratic_flags;
-  ByteReader disparity, linear, quadratic;
+  ByteReader disparity, linear, quadratic, parallax;
   Predictor pred;
   std::vector<Block>& out;
   std::uint64_t limit;
@@ -102,12 +108,21 @@ struct Decoder {
     b.size_log2 = std::uint8_t(log2);
     b.source = source;
     const std::int64_t d = pred.disparity + disparity.se();
-    const std::int64_t lx = pred.lx + linear.se(), ly = pred.ly + linear.se();
-    if (d < 0 || d > 0xFFFF || !value_ok(lx) || !value_ok(ly)) ok = false;
+    if (d < 0 || d > 0xFFFF) ok = false;
     b.disparity = std::uint16_t(d);
+    pred.disparity = d;
+    if (motion_model == 1) {
+      const std::int64_t par = pred.parallax + parallax.se();
+      if (par < 0 || par > 0xFFFF) ok = false;
+      b.parallax = std::uint16_t(par);
+      pred.parallax = par;
+      out.push_back(b);
+      return;
+    }
+    const std::int64_t lx = pred.lx + linear.se(), ly = pred.ly + linear.se();
+    if (!value_ok(lx) || !value_ok(ly)) ok = false;
     b.linear_x = std::int32_t(lx);
     b.linear_y = std::int32_t(ly);
-    pred.disparity = d;
     pred.lx = lx;
     pred.ly = ly;
     b.has_quadratic = quadratic_flags.bit();
@@ -167,7 +182,7 @@ std::vector<std::uint8_t> write_block_list(const Face& face, std::uint32_t width
         has_descendant[{b.x & mask, b.y & mask, l}] = true;
       }
     }
-    Encoder enc{width, height, leaves, has_descendant, {}, {}, {}, {}, {}, {}};
+    Encoder enc{width, height, face.motion_model, leaves, has_descendant, {}, {}, {}, {}, {}, {}, {}};
     const std::uint32_t root = 1u << face.max_block_log2;
     for (std::uint32_t y = 0; y < height; y += root)
       for (std::uint32_t x = 0; x < width; x += root) enc.node(x, y, face.max_block_log2);
@@ -180,6 +195,7 @@ std::vector<std::uint8_t> write_block_list(const Face& face, std::uint32_t width
     append(streams[kDisparity], enc.disparity.data());
     append(streams[kLinear], enc.linear.data());
     append(streams[kQuadratic], enc.quadratic.data());
+    append(streams[kParallax], enc.parallax.data());
   }
   for (const auto& st : streams) {
     content.leb128(st.size());
@@ -236,10 +252,11 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   ByteReader disparity(stream[kDisparity], stream_size[kDisparity]);
   ByteReader linear(stream[kLinear], stream_size[kLinear]);
   ByteReader quadratic(stream[kQuadratic], stream_size[kQuadratic]);
+  ByteReader parallax(stream[kParallax], stream_size[kParallax]);
   const std::uint32_t root = 1u << face.max_block_log2;
   for (std::uint8_t s = 0; s < face.source_count; ++s) {
-    Decoder dec{width,  height,    s,  structure,   quadratic_flags, disparity,
-                linear, quadratic, {}, face.blocks, block_count};
+    Decoder dec{width,     height,   s,  face.motion_model, structure,  quadratic_flags, disparity, linear,
+                quadratic, parallax, {}, face.blocks,       block_count};
     for (std::uint32_t y = 0; y < height && dec.ok; y += root)
       for (std::uint32_t x = 0; x < width && dec.ok; x += root) dec.node(x, y, face.max_block_log2);
     if (!dec.ok || !dec.structure.ok() || !dec.quadratic_flags.ok() || !dec.disparity.ok() ||
@@ -258,6 +275,7 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
     disparity = dec.disparity;
     linear = dec.linear;
     quadratic = dec.quadratic;
+    parallax = dec.parallax;
   }
   if (stream_size[kStructure] || stream_size[kQuadraticFlags] || disparity.remaining() ||
       linear.remaining() || quadratic.remaining())

@@ -9,6 +9,17 @@
 namespace mm::bs {
 namespace {
 
+void write_projective(ByteWriter& w, const ProjectiveParams& p) {
+  for (std::int64_t v : p.m) w.u64(std::uint64_t(v));
+  for (std::int64_t v : p.e) w.u64(std::uint64_t(v));
+}
+
+bool read_projective(ByteReader& r, ProjectiveParams& p) {
+  for (std::int64_t& v : p.m) v = std::int64_t(r.u64());
+  for (std::int64_t& v : p.e) v = std::int64_t(r.u64());
+  return r.ok() && projective_params_valid(p);
+}
+
 bool type_is(const ChunkRef& c, const char* t) {
   return std::memcmp(c.type.data(), t, 4) == 0;
 }
@@ -126,6 +137,9 @@ void StreamWriter::face(const Face& f, int zstd_level) {
   w.u8(f.motion_model);
   w.u8(f.resampling);
   w.u8(f.max_block_log2);
+  if (f.motion_model == 1)
+    for (int s = 0; s < f.source_count; ++s)
+      for (const ProjectiveParams& p : f.endpoints[std::size_t(s)]) write_projective(w, p);
   w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
   chunk("FACE", f.face_id, w.data());
 }
@@ -136,6 +150,8 @@ void StreamWriter::frame(const FrameRecord& fr) {
   w.u8(std::uint8_t(fr.type));
   w.u32(fr.ref_id);
   w.u32(fr.type == FrameType::face ? fr.t : 0);
+  w.u8(std::uint32_t(fr.projective.size()));
+  for (const ProjectiveParams& p : fr.projective) write_projective(w, p);
   w.u32(0);  // hole_patch_count: sent hole pixels arrive with a later version
   chunk("FRAM", fr.frame_index, w.data());
 }
@@ -220,6 +236,11 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       const std::uint32_t type = pr.u8();
       f.ref_id = pr.u32();
       f.t = pr.u32();
+      const std::uint32_t param_count = pr.u8();
+      if (param_count > 3) return error = where + ": projective_param_count exceeds 3", false;
+      f.projective.resize(param_count);
+      for (ProjectiveParams& p : f.projective)
+        if (!read_projective(pr, p)) return error = where + ": projective params out of range", false;
       const std::uint32_t holes = pr.u32();
       if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size for a frame record", false;
       const std::string fw = where + " (frame " + std::to_string(f.frame_index) + ")";
@@ -231,7 +252,7 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       if (f.type == FrameType::node) {
         if (f.ref_id >= map.nodes.size() || !map.nodes[f.ref_id].payload)
           return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
-        if (f.t != 0) return error = fw + ": t must be 0 for a node frame", false;
+        if (f.t != 0 || param_count != 0) return error = fw + ": a node frame carries no t or params", false;
       } else {
         if (f.ref_id >= map.faces.size() || !map.faces[f.ref_id].payload)
           return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
@@ -318,10 +339,14 @@ bool read_face(const ChunkRef& c, const SequenceHeader& header, std::uint32_t no
   f.resampling = std::uint8_t(r.u8());
   f.max_block_log2 = std::uint8_t(r.u8());
   if (!r.ok()) return error = where + ": truncated face header", false;
-  if (f.motion_model != 0)
+  if (f.motion_model > 1)
     return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
   if (f.resampling > 1) return error = where + ": unknown resampling " + std::to_string(f.resampling), false;
   if (f.max_block_log2 > kMaxBlockLog2) return error = where + ": max_block_log2 exceeds 8", false;
+  if (f.motion_model == 1)
+    for (int s = 0; s < f.source_count; ++s)
+      for (ProjectiveParams& p : f.endpoints[std::size_t(s)])
+        if (!read_projective(r, p)) return error = where + ": endpoint params missing or out of range", false;
   std::string why;
   if (!read_block_list(r.position(), r.remaining(), header.width, header.height, f, why))
     return error = where + ": " + why, false;

@@ -22,17 +22,19 @@ void split(std::int32_t d, int& whole, int& rest) {
   rest = int(d - (std::int32_t(whole) << kOffsetFracBits));
 }
 
-Placement place(const bs::Block& b, const RgbImage& src, std::uint32_t s) {
-  Placement p;
+// False when the block is not drawn (its anchor is behind the camera).
+bool place(const bs::Block& b, const RgbImage& src, std::uint8_t motion_model, const SourceParams& sp,
+           Placement& p) {
   const int size = 1 << b.size_log2;
   p.src_x0 = b.x;
   p.src_y0 = b.y;
   p.src_x1 = std::min(int(b.x) + size, src.width);
   p.src_y1 = std::min(int(b.y) + size, src.height);
-  const std::int32_t qx = b.has_quadratic ? b.quadratic_x : 0, qy = b.has_quadratic ? b.quadratic_y : 0;
-  split(bs::trajectory_displacement(b.linear_x, qx, s), p.dx, p.ex);
-  split(bs::trajectory_displacement(b.linear_y, qy, s), p.dy, p.ey);
-  return p;
+  std::int32_t dx = 0, dy = 0;
+  if (!block_displacement(b, src.width, src.height, motion_model, sp, dx, dy)) return false;
+  split(dx, p.dx, p.ex);
+  split(dy, p.dy, p.ey);
+  return true;
 }
 
 struct Rect {
@@ -86,8 +88,41 @@ void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, 
 FrameParams arc_params(std::uint32_t t) {
   FrameParams f;
   const std::uint32_t w1 = std::clamp<std::uint32_t>((t + 128) >> 8, 1, bs::kWeightOne - 1);
-  f.sources[0] = {t, bs::kWeightOne - w1};
-  f.sources[1] = {bs::kTOne - t, w1};
+  f.sources[0].s = t;
+  f.sources[0].weight = bs::kWeightOne - w1;
+  f.sources[1].s = bs::kTOne - t;
+  f.sources[1].weight = w1;
+  return f;
+}
+
+bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t motion_model,
+                        const SourceParams& sp, std::int32_t& dx, std::int32_t& dy) {
+  if (motion_model == 1) {
+    // The anchor is the centre of the block's pixels (clipped to the
+    // image), in 1/16 px.
+    const int size = 1 << b.size_log2;
+    const std::int64_t x1 = std::min(int(b.x) + size, width), y1 = std::min(int(b.y) + size, height);
+    const std::int64_t ax = (std::int64_t(b.x) + x1) * (kOffsetOne / 2);
+    const std::int64_t ay = (std::int64_t(b.y) + y1) * (kOffsetOne / 2);
+    return bs::projective_displacement(sp.projective, ax, ay, b.parallax, dx, dy);
+  }
+  const std::int32_t qx = b.has_quadratic ? b.quadratic_x : 0, qy = b.has_quadratic ? b.quadratic_y : 0;
+  dx = bs::trajectory_displacement(b.linear_x, qx, sp.s);
+  dy = bs::trajectory_displacement(b.linear_y, qy, sp.s);
+  return true;
+}
+
+FrameParams face_params(const bs::Face& face, std::uint32_t t,
+                        const std::vector<bs::ProjectiveParams>* exact) {
+  FrameParams f = arc_params(t);
+  if (face.motion_model != 1) return f;
+  for (int s = 0; s < face.source_count && s < 3; ++s) {
+    if (exact && std::size_t(s) < exact->size())
+      f.sources[s].projective = (*exact)[std::size_t(s)];
+    else
+      f.sources[s].projective =
+          bs::blend_projective(face.endpoints[std::size_t(s)][0], face.endpoints[std::size_t(s)][1], t);
+  }
   return f;
 }
 
@@ -98,7 +133,8 @@ void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources,
     const RgbImage& src = *sources[b.source];
     if (b.x >= src.width || b.y >= src.height) continue;
     const SourceParams& sp = params.sources[b.source];
-    const Placement p = place(b, src, sp.s);
+    Placement p;
+    if (!place(b, src, face.motion_model, sp, p)) continue;
     if (resampling == Resampling::bilinear && (p.ex != 0 || p.ey != 0))
       draw_bilinear(b, p, src, canvas);
     else

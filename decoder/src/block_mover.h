@@ -21,6 +21,7 @@ enum class Resampling {
 struct SourceParams {
   std::uint32_t s = 0;
   std::uint32_t weight = 0;
+  bs::ProjectiveParams projective;  // motion_model 1 only
 };
 
 struct FrameParams {
@@ -31,6 +32,16 @@ struct FrameParams {
 // s = 65536 - T; the weights follow t, never reaching 0 so a pixel seen by
 // only one source keeps a weight.
 FrameParams arc_params(std::uint32_t t);
+
+// The same, with each source's projective params for motion_model 1: the
+// frame's own when it carries them, else blended from the face's endpoints.
+FrameParams face_params(const bs::Face& face, std::uint32_t t,
+                        const std::vector<bs::ProjectiveParams>* exact);
+
+// The displacement (1/16 px) the decoder gives block `b` of a source of
+// width x height; false if the block is not drawn (behind the camera).
+bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t motion_model,
+                        const SourceParams& params, std::int32_t& dx, std::int32_t& dy);
 
 // Draws every block into its source's layer; blocks naming a source outside
 // `sources` are skipped (the parser rejects such streams first).

@@ -38,9 +38,15 @@ void reconstruct_in_place(std::uint8_t* planes, int width, int height, RgbImage&
   const std::size_t w = std::size_t(width), h = std::size_t(height), n = w * h;
   for (std::size_t k = 0; k < 3; ++k) {
     std::uint8_t* plane = planes + k * n;
-    for (std::size_t j = 0; j < h; ++j)
-      for (std::size_t i = 0; i < w; ++i)
-        plane[j * w + i] = static_cast<std::uint8_t>(plane[j * w + i] + med_predict(plane, w, i, j));
+    // med_predict() with its edge cases taken out of the inner loop.
+    for (std::size_t i = 1; i < w; ++i) plane[i] = static_cast<std::uint8_t>(plane[i] + plane[i - 1]);
+    for (std::size_t j = 1; j < h; ++j) {
+      std::uint8_t* row = plane + j * w;
+      const std::uint8_t* above = row - w;
+      row[0] = static_cast<std::uint8_t>(row[0] + above[0]);
+      for (std::size_t i = 1; i < w; ++i)
+        row[i] = static_cast<std::uint8_t>(row[i] + med(row[i - 1], above[i], above[i - 1]));
+    }
   }
   out.width = width;
   out.height = height;
@@ -173,6 +179,9 @@ struct LogSink {
   int count = 0;
 };
 
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 0)))
+#endif
 void log_callback(void* cookie, const char* format, va_list ap) {
   LogSink& log = *static_cast<LogSink*>(cookie);
   if (++log.count > 4) return;

@@ -20,20 +20,26 @@ namespace mm::dec {
 
 inline constexpr std::uint8_t kKeyframeLossless = 0, kKeyframeAv1 = 1;
 
-// The MED predictor of the lossless codec for sample (i, j) (column i, row j)
-// of a width-wide plane whose samples before (i, j) in raster order are
-// known: a = left, b = above, c = above-left; the first row predicts from the
-// left, the first column from above, and sample (0, 0) from 0.
+// The MED predictor of the lossless codec from a = left, b = above and
+// c = above-left: min(a, b) when c >= max(a, b), max(a, b) when c <= min(a, b),
+// a + b - c otherwise (which lies in [min, max]).
+inline std::uint8_t med(std::uint8_t a, std::uint8_t b, std::uint8_t c) {
+  const std::uint8_t lo = a < b ? a : b, hi = a < b ? b : a;
+  if (c >= hi) return lo;
+  if (c <= lo) return hi;
+  return static_cast<std::uint8_t>(a + b - c);
+}
+
+// The prediction of sample (i, j) (column i, row j) of a width-wide plane
+// whose samples before (i, j) in raster order are known, with the edge rules:
+// sample (0, 0) predicts 0, the rest of the first row predicts from the left,
+// the rest of the first column from above, every other sample uses med().
 inline std::uint8_t med_predict(const std::uint8_t* plane, std::size_t width, std::size_t i, std::size_t j) {
   if (j == 0) return i == 0 ? 0 : plane[i - 1];
   const std::uint8_t* row = plane + j * width;
   const std::uint8_t* above = row - width;
   if (i == 0) return above[0];
-  const std::uint8_t a = row[i - 1], b = above[i], c = above[i - 1];
-  const std::uint8_t lo = a < b ? a : b, hi = a < b ? b : a;
-  if (c >= hi) return lo;
-  if (c <= lo) return hi;
-  return static_cast<std::uint8_t>(a + b - c);  // in [lo, hi]
+  return med(row[i - 1], above[i], above[i - 1]);
 }
 
 // Inverts the lossless codec's prediction and colour transform: `residuals`

@@ -56,8 +56,8 @@ const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
   return &faces_.back().second;
 }
 
-bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out,
-                                    std::string& error) {
+bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
+                                    const std::vector<bs::ProjectiveParams>* exact) {
   if (t > bs::kTOne) return error = "t " + std::to_string(t) + " exceeds 65536", false;
   const bs::Face* f = face(face_id, error);
   if (!f) return false;
@@ -74,8 +74,12 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   for (int s = 0; s < f->source_count; ++s) sources[s] = node_image(f->node_ids[std::size_t(s)], error);
   SynthesisOptions options;
   options.resampling = f->resampling == 1 ? Resampling::bilinear : Resampling::nearest;
-  synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)), arc_params(t),
-             options, scratch_, out);
+  if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
+    return error = bs::describe(map_.faces[face_id], face_id) +
+                   ": a frame's projective params do not fit the face",
+           false;
+  synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
+             face_params(*f, t, exact), options, scratch_, out);
   return true;
 }
 
@@ -91,7 +95,7 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
     out = *img;
     return true;
   }
-  return synthesize_view(fr.ref_id, fr.t, out, error);
+  return synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective);
 }
 
 }  // namespace mm::dec

@@ -23,7 +23,9 @@ class StreamDecoder {
   int version_minor() const { return data_.size() > 9 ? data_[9] : 0; }
 
   bool decode_frame(std::uint32_t index, RgbImage& out, std::string& error);
-  bool synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error);
+  // `exact`: the frame's own projective params, if it carries them.
+  bool synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
+                       const std::vector<bs::ProjectiveParams>* exact = nullptr);
 
   int threads = 1;
 

@@ -8,6 +8,7 @@
 #include "mm/bitstream/fixed_point.h"
 #include "mm/enc/correspondence.h"
 #include "priority.h"
+#include "projective_model.h"
 #include "quadtree.h"
 #include "trajectory_fit.h"
 
@@ -63,7 +64,14 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
   }
 
   const PriorityFrame common = common_frame(a.camera, b.camera);
-  std::vector<PrioritisedBlock> all;
+  struct Candidate {
+    QuadBlock quad;
+    int source;
+    Trajectory fit;
+    double projective_error = 0;
+  };
+  std::vector<Candidate> candidates;
+  double max_disparity = 0;
   for (int src = 0; src < 2; ++src) {
     const PixelTracks& tracks = src == 0 ? ta : tb;
     std::vector<QuadBlock> blocks = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2);
@@ -75,29 +83,95 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
       if (frames > 0 && !lands_in_some_frame(qb, frames, tracks.width, tracks.height)) continue;
       const Trajectory fit =
           fit_trajectory(s, qb.mean, settings.allow_quadratic, settings.quadratic_tolerance_px);
-      PrioritisedBlock pb;
-      bs::Block& blk = pb.block;
-      blk.x = std::uint16_t(qb.x);
-      blk.y = std::uint16_t(qb.y);
-      blk.size_log2 = std::uint8_t(qb.size_log2);
-      blk.source = std::uint8_t(src);
-      blk.linear_x = quantise(fit.linear.x);
-      blk.linear_y = quantise(fit.linear.y);
-      blk.has_quadratic = fit.has_quadratic;
-      if (fit.has_quadratic) {
-        blk.quadratic_x = quantise(fit.quadratic.x);
-        blk.quadratic_y = quantise(fit.quadratic.y);
+      max_disparity = std::max(max_disparity, qb.disparity);
+      candidates.push_back({std::move(qb), src, fit, 0});
+    }
+  }
+
+  // The projective model: every frame's camera seen from each source, in
+  // fixed point, and how close it puts each block.
+  const double unit = max_disparity > 0 ? max_disparity / 65535.0 : 1.0;
+  bool projective_ok = settings.motion_model != 0;
+  std::vector<std::array<ProjectiveReal, 2>> real(static_cast<std::size_t>(frames));
+  std::vector<std::vector<bs::ProjectiveParams>> fixed(std::size_t(frames),
+                                                       std::vector<bs::ProjectiveParams>(2));
+  std::array<std::array<bs::ProjectiveParams, 2>, 2> endpoints;
+  if (projective_ok) {
+    for (int k = 0; k < frames; ++k)
+      for (int src = 0; src < 2; ++src) {
+        real[std::size_t(k)][std::size_t(src)] =
+            projective_between(src == 0 ? a.camera : b.camera, inbetween[std::size_t(k)]);
+        projective_ok &= quantise_projective(real[std::size_t(k)][std::size_t(src)], unit,
+                                             fixed[std::size_t(k)][std::size_t(src)]);
+      }
+    for (int src = 0; src < 2; ++src)
+      for (int end = 0; end < 2; ++end)
+        projective_ok &= quantise_projective(
+            projective_between(src == 0 ? a.camera : b.camera, end == 0 ? a.camera : b.camera), unit,
+            endpoints[std::size_t(src)][std::size_t(end)]);
+  }
+  double error_sum[2] = {0, 0};
+  for (Candidate& c : candidates) {
+    error_sum[0] += c.fit.max_error;
+    if (!projective_ok) continue;
+    const int size = 1 << c.quad.size_log2;
+    const double u = 0.5 * (c.quad.x + std::min(c.quad.x + size, ta.width));
+    const double v = 0.5 * (c.quad.y + std::min(c.quad.y + size, ta.height));
+    const double d = std::round(c.quad.disparity / unit) * unit;
+    for (int k = 0; k < frames; ++k) {
+      glm::dvec2 disp;
+      if (!projective_displacement_real(real[std::size_t(k)][std::size_t(c.source)], u, v, d, disp)) {
+        c.projective_error = 1e9;
+        break;
+      }
+      c.projective_error = std::max(c.projective_error, glm::length(disp - c.quad.mean[std::size_t(k)]));
+    }
+    error_sum[1] += c.projective_error;
+  }
+  const double n_candidates = std::max<double>(1.0, double(candidates.size()));
+  enc.stats.model_error_px[0] = error_sum[0] / n_candidates;
+  enc.stats.model_error_px[1] = projective_ok ? error_sum[1] / n_candidates : 0.0;
+  const int model = !projective_ok               ? 0
+                    : settings.motion_model == 1 ? 1
+                                                 : (error_sum[1] < error_sum[0] ? 1 : 0);
+  enc.stats.motion_model = model;
+
+  std::vector<PrioritisedBlock> all;
+  for (const Candidate& c : candidates) {
+    const QuadBlock& qb = c.quad;
+    const int src = c.source;
+    PrioritisedBlock pb;
+    bs::Block& blk = pb.block;
+    blk.x = std::uint16_t(qb.x);
+    blk.y = std::uint16_t(qb.y);
+    blk.size_log2 = std::uint8_t(qb.size_log2);
+    blk.source = std::uint8_t(src);
+    if (model == 1) {
+      blk.parallax = std::uint16_t(std::clamp(std::lround(qb.disparity / unit), 0L, 65535L));
+      enc.stats.max_fit_error_px = std::max(enc.stats.max_fit_error_px, c.projective_error);
+    } else {
+      blk.linear_x = quantise(c.fit.linear.x);
+      blk.linear_y = quantise(c.fit.linear.y);
+      blk.has_quadratic = c.fit.has_quadratic;
+      if (c.fit.has_quadratic) {
+        blk.quadratic_x = quantise(c.fit.quadratic.x);
+        blk.quadratic_y = quantise(c.fit.quadratic.y);
         ++enc.stats.quadratic_blocks;
       }
-      pb.world = qb.world;
-      pb.depth = common.depth(qb.world);
-      enc.stats.max_fit_error_px = std::max(enc.stats.max_fit_error_px, fit.max_error);
-      ++enc.stats.blocks[src];
-      const int size = 1 << qb.size_log2;
-      enc.stats.pixels += std::size_t(std::min(size, tracks.width - qb.x)) *
-                          std::size_t(std::min(size, tracks.height - qb.y));
-      all.push_back(pb);
+      enc.stats.max_fit_error_px = std::max(enc.stats.max_fit_error_px, c.fit.max_error);
     }
+    pb.world = qb.world;
+    pb.depth = common.depth(qb.world);
+    ++enc.stats.blocks[src];
+    const int size = 1 << qb.size_log2;
+    enc.stats.pixels +=
+        std::size_t(std::min(size, ta.width - qb.x)) * std::size_t(std::min(size, ta.height - qb.y));
+    all.push_back(pb);
+  }
+  enc.face.motion_model = std::uint8_t(model);
+  if (model == 1) {
+    enc.projective = fixed;
+    for (int src = 0; src < 2; ++src) enc.face.endpoints[std::size_t(src)] = endpoints[std::size_t(src)];
   }
   order_back_to_front(all);
   // The stream does not carry the order: decoders derive it from the labels.
@@ -107,8 +181,11 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
   });
   if (settings.check_priority) {
     for (int k = 0; k < frames; ++k)
-      enc.stats.priority_violations += count_priority_violations(
-          all, inbetween[std::size_t(k)], dec::arc_params(enc.t[std::size_t(k)]), ta.width, ta.height);
+      enc.stats.priority_violations +=
+          count_priority_violations(all, enc.face.motion_model, inbetween[std::size_t(k)],
+                                    dec::face_params(enc.face, enc.t[std::size_t(k)],
+                                                     model == 1 ? &enc.projective[std::size_t(k)] : nullptr),
+                                    ta.width, ta.height);
   }
   enc.face.source_count = 2;
   enc.face.max_block_log2 = std::uint8_t(settings.max_block_log2);

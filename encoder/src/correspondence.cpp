@@ -14,6 +14,7 @@ PixelTracks track_pixels(const SourceView& source, std::span<const Camera> targe
   t.displacement.resize(n * targets.size());
   t.valid.assign(n, 1);
   t.world.resize(n);
+  t.disparity.resize(n);
 
   std::vector<glm::dmat4> to_target;
   for (const Camera& c : targets) to_target.push_back(glm::inverse(c.cam_to_world));
@@ -27,6 +28,7 @@ PixelTracks track_pixels(const SourceView& source, std::span<const Camera> targe
       const glm::dvec4 world = std::isfinite(z) ? glm::dvec4(unproject(cam, u, v, z), 1.0)
                                                 : glm::dvec4(ray_direction(cam, u, v), 0.0);
       t.world[i] = world;
+      t.disparity[i] = std::isfinite(z) && z > 0 ? float(1.0 / z) : 0.0f;
       for (std::size_t k = 0; k < targets.size(); ++k) {
         const glm::dvec4 p = to_target[k] * world;
         const double zt = -p.z;

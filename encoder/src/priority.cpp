@@ -47,8 +47,9 @@ void order_back_to_front(std::vector<PrioritisedBlock>& blocks) {
   }
 }
 
-std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, const Camera& camera,
-                                      const dec::FrameParams& params, int width, int height) {
+std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, std::uint8_t motion_model,
+                                      const Camera& camera, const dec::FrameParams& params, int width,
+                                      int height) {
   const std::size_t n = std::size_t(width) * std::size_t(height);
   constexpr double kNone = -1;
   std::vector<double> painter(n, kNone), zbuffer(n, std::numeric_limits<double>::infinity());
@@ -56,14 +57,12 @@ std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& block
   for (const PrioritisedBlock& p : blocks) {
     const bs::Block& b = p.block;
     const double depth = p.world.w == 0 ? std::numeric_limits<double>::max() : -(to_camera * p.world).z;
-    const std::uint32_t s = params.sources[b.source].s;
+    std::int32_t dx16 = 0, dy16 = 0;
+    if (!dec::block_displacement(b, width, height, motion_model, params.sources[b.source], dx16, dy16))
+      continue;
     const int round = bs::kOffsetOne / 2;
-    const std::int64_t dx =
-        (std::int64_t(bs::trajectory_displacement(b.linear_x, b.quadratic_x, s)) + round) >>
-        bs::kOffsetFracBits;
-    const std::int64_t dy =
-        (std::int64_t(bs::trajectory_displacement(b.linear_y, b.quadratic_y, s)) + round) >>
-        bs::kOffsetFracBits;
+    const std::int64_t dx = (std::int64_t(dx16) + round) >> bs::kOffsetFracBits;
+    const std::int64_t dy = (std::int64_t(dy16) + round) >> bs::kOffsetFracBits;
     const int size = 1 << b.size_log2;
     const std::int64_t x0 = std::max<std::int64_t>(b.x + dx, 0), y0 = std::max<std::int64_t>(b.y + dy, 0);
     const std::int64_t x1 = std::min<std::int64_t>(std::min(b.x + size, width) + dx, width);

@@ -37,7 +37,8 @@ void order_back_to_front(std::vector<PrioritisedBlock>& blocks);
 // camera: the pixels where drawing `blocks` in list order (nearest mode)
 // shows a different surface than a per-pixel depth test in `camera` would.
 // Blocks of one surface (depths within 1/16) count as the same.
-std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, const Camera& camera,
-                                      const dec::FrameParams& params, int width, int height);
+std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, std::uint8_t motion_model,
+                                      const Camera& camera, const dec::FrameParams& params, int width,
+                                      int height);
 
 }  // namespace mm::enc

@@ -21,12 +21,14 @@ struct Builder {
     glm::dvec3 finite_sum(0);
     int finite = 0;
     glm::dvec3 sky_sum(0);
+    double disparity_sum = 0;
     for (int y = b.y; y < y1; ++y)
       for (int x = b.x; x < x1; ++x) {
         const std::size_t i = std::size_t(y) * std::size_t(tracks.width) + std::size_t(x);
         if (!tracks.valid[i]) return false;
         for (int k = 0; k < tracks.targets; ++k) b.mean[std::size_t(k)] += glm::dvec2(tracks.at(k, i));
         const glm::dvec4& w = tracks.world[i];
+        disparity_sum += tracks.disparity[i];
         if (w.w != 0) {
           finite_sum += glm::dvec3(w);
           ++finite;
@@ -35,6 +37,7 @@ struct Builder {
         }
       }
     for (glm::dvec2& m : b.mean) m /= count;
+    b.disparity = disparity_sum / count;
     b.world = finite ? glm::dvec4(finite_sum / double(finite), 1.0) : glm::dvec4(sky_sum, 0.0);
     b.spread = 0;
     for (int y = b.y; y < y1; ++y)

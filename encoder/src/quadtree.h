@@ -15,6 +15,7 @@ struct QuadBlock {
   int x = 0, y = 0, size_log2 = 0;
   std::vector<glm::dvec2> mean;  // mean displacement per target
   glm::dvec4 world{0};           // mean world position of its pixels (w = 0: all sky)
+  double disparity = 0;          // mean 1 / depth in the source camera (sky: 0)
   double spread = 0;             // largest deviation from the mean, px
 };
 

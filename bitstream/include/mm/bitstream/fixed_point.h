@@ -32,4 +32,71 @@ inline constexpr std::int32_t trajectory_displacement(std::int32_t c1, std::int3
                       kTFracBits);
 }
 
+// --- The projective motion model (motion_model 1, spec.md 5.1.2). A block
+// whose anchor is at a (pixels) with parallax P moves to proj(M a + P e):
+// exact reprojection of the anchor for a camera the frame describes by M (the
+// rotation homography) and e (the epipole, scaled by the face's parallax unit).
+struct ProjectiveParams {
+  std::int64_t m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // row-major, units 2^-28
+  std::int64_t e[3] = {0, 0, 0};
+};
+
+inline constexpr int kProjectiveFracBits = 28;
+// Bounds that keep every intermediate below 2^62 (spec.md 7.2).
+inline constexpr std::int64_t kMaxProjectiveLinear = std::int64_t(1) << 34;  // m0 m1 m3 m4 m6 m7
+inline constexpr std::int64_t kMaxProjectiveShift = std::int64_t(1) << 44;   // m2 m5 m8
+inline constexpr std::int64_t kMaxProjectiveEpipole = std::int64_t(1) << 40;
+inline constexpr std::int32_t kMaxDisplacement = 1 << 30;  // 1/16 px
+
+inline constexpr bool projective_params_valid(const ProjectiveParams& p) {
+  for (int i = 0; i < 9; ++i) {
+    const std::int64_t limit = (i % 3 == 2) ? kMaxProjectiveShift : kMaxProjectiveLinear;
+    if (p.m[i] < -limit || p.m[i] > limit) return false;
+  }
+  for (int i = 0; i < 3; ++i)
+    if (p.e[i] < -kMaxProjectiveEpipole || p.e[i] > kMaxProjectiveEpipole) return false;
+  return true;
+}
+
+inline constexpr ProjectiveParams identity_projective() {
+  ProjectiveParams p;
+  p.m[0] = p.m[4] = p.m[8] = std::int64_t(1) << kProjectiveFracBits;
+  return p;
+}
+
+// floor(n / d) for d > 0.
+inline constexpr std::int64_t floor_div(std::int64_t n, std::int64_t d) {
+  const std::int64_t q = n / d;
+  return (n % d != 0 && n < 0) ? q - 1 : q;
+}
+
+// Displacement in 1/16 px of an anchor at (ax, ay) (1/16 px) with parallax
+// `parallax`; false when the anchor falls behind the camera.
+inline constexpr bool projective_displacement(const ProjectiveParams& p, std::int64_t ax, std::int64_t ay,
+                                              std::uint32_t parallax, std::int32_t& dx, std::int32_t& dy) {
+  std::int64_t q[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    q[i] =
+        p.m[3 * i] * ax + p.m[3 * i + 1] * ay + p.m[3 * i + 2] * kOffsetOne + p.e[i] * std::int64_t(parallax);
+  if (q[2] <= 0) return false;
+  // Rounded half up to 1/16 px: floor((2 * 16 * q + q2) / (2 * q2)).
+  const std::int64_t x = floor_div(2 * kOffsetOne * q[0] + q[2], 2 * q[2]);
+  const std::int64_t y = floor_div(2 * kOffsetOne * q[1] + q[2], 2 * q[2]);
+  const std::int64_t lim = kMaxDisplacement;
+  dx = std::int32_t(x - ax < -lim ? -lim : (x - ax > lim ? lim : x - ax));
+  dy = std::int32_t(y - ay < -lim ? -lim : (y - ay > lim ? lim : y - ay));
+  return true;
+}
+
+// The parameters at t = T / 65536 between those at t = 0 and t = 1, for views
+// between coded frames: each entry rounded half up.
+inline constexpr ProjectiveParams blend_projective(const ProjectiveParams& at0, const ProjectiveParams& at1,
+                                                   std::uint32_t t) {
+  ProjectiveParams out;
+  const std::int64_t w1 = t, w0 = std::int64_t(kTOne) - t, half = std::int64_t(1) << (kTFracBits - 1);
+  for (int i = 0; i < 9; ++i) out.m[i] = (w0 * at0.m[i] + w1 * at1.m[i] + half) >> kTFracBits;
+  for (int i = 0; i < 3; ++i) out.e[i] = (w0 * at0.e[i] + w1 * at1.e[i] + half) >> kTFracBits;
+  return out;
+}
+
 }  // namespace mm::bs

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "mm/bitstream/fixed_point.h"
+
 namespace mm::bs {
 
 // --- Limits (spec.md section 6). A decoder must accept every stream inside
@@ -61,6 +63,9 @@ struct Block {
   // Relative disparity (0 = infinitely far), used for the drawing order, to
   // blend samples of one surface and to prefer the background when filling.
   std::uint16_t disparity = 0;
+  // motion_model 1: the anchor's disparity in its source camera, in the
+  // face's parallax unit; moves the block with the frame's projective params.
+  std::uint16_t parallax = 0;
 };
 
 // --- face(): the blocks of 2 (an arc) or 3 source nodes, in drawing order.
@@ -68,9 +73,12 @@ struct Face {
   std::uint32_t face_id = 0;
   std::uint8_t source_count = 2;
   std::array<std::uint32_t, 3> node_ids{};
-  std::uint8_t motion_model = 0;  // 0: polynomial trajectories
+  std::uint8_t motion_model = 0;  // 0: polynomial trajectories, 1: projective
   std::uint8_t resampling = 1;    // 0: nearest pixel, 1: bilinear at 1/16 px
   std::uint8_t max_block_log2 = 5;
+  // motion_model 1: each source's params at t = 0 and t = 1, for views
+  // between coded frames.
+  std::array<std::array<ProjectiveParams, 2>, 3> endpoints{};
   std::vector<Block> blocks;
 };
 
@@ -82,6 +90,8 @@ struct FrameRecord {
   FrameType type = FrameType::node;
   std::uint32_t ref_id = 0;  // node_id or face_id
   std::uint32_t t = 0;       // face frames: 1/65536, in [0, 65536]
+  // Faces with motion_model 1: each source's exact params for this frame.
+  std::vector<ProjectiveParams> projective;
 };
 
 struct IndexEntry {

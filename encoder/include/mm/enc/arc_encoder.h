@@ -19,6 +19,10 @@ struct ArcSettings {
   bool allow_quadratic = true;
   // Check the drawing order against a Z-buffer in every in-between camera.
   bool check_priority = true;
+  // 0: polynomial trajectories in t (the paper); 1: projective (exact
+  // reprojection of each block's anchor, the rotation removed exactly);
+  // -1: whichever places the blocks closer to their exact positions.
+  int motion_model = 0;
 };
 
 struct ArcStats {
@@ -30,6 +34,10 @@ struct ArcStats {
   // displacement over the in-between frames (before quantisation), px.
   double max_fit_error_px = 0;
   bool still = false;  // every camera equal: no blocks at all
+  int motion_model = 0;
+  // Mean over blocks of the largest distance (px) between where each model
+  // puts a block and its exact mean displacement, over the in-between frames.
+  double model_error_px[2] = {0, 0};
   // Pixels, summed over the in-between frames, where the order shows another
   // surface than a Z-buffer in that frame's camera would (see priority.h).
   std::size_t priority_violations = 0;
@@ -38,6 +46,8 @@ struct ArcStats {
 struct ArcEncoding {
   bs::Face face;
   std::vector<std::uint32_t> t;  // per in-between frame, in 1/65536
+  // motion_model 1: per in-between frame, each source's projective params.
+  std::vector<std::vector<bs::ProjectiveParams>> projective;
   ArcStats stats;
 };
 

@@ -21,6 +21,8 @@ struct PixelTracks {
   std::vector<std::uint8_t> valid;
   // The pixel's world position (direction, w = 0, for sky) for priorities.
   std::vector<glm::dvec4> world;
+  // 1 / planar depth in the source camera; 0 for sky.
+  std::vector<float> disparity;
 
   const glm::vec2& at(int target, std::size_t pixel) const {
     return displacement[std::size_t(target) * std::size_t(width) * std::size_t(height) + pixel];

@@ -15,7 +15,11 @@ namespace mm::enc {
 
 struct SequenceSettings {
   int keyint = 8;
-  ArcSettings arc;
+  ArcSettings arc = [] {
+    ArcSettings a;
+    a.motion_model = -1;  // per arc, whichever model is closer
+    return a;
+  }();
   KeyframeSettings keyframe;
   bool bilinear = true;  // the faces' resampling
   std::uint32_t fps_num = 30, fps_den = 1;
@@ -36,7 +40,7 @@ struct FrameSource {
 struct SequenceStats {
   std::size_t frames = 0, keyframes = 0, faces = 0;
   std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
-  std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0;
+  std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t priority_violations = 0;
   double seconds = 0;
   std::vector<std::size_t> keyframe_indices;

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The command-line tools end to end: render, encode, decode; MD5s and
+# verification; Y4M into ffmpeg; and clear errors that leave nothing behind.
+# Usage: cli_test.sh BIN_DIR WORK_DIR
+set -euo pipefail
+bin=$1
+work=$2
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$bin/mmscene" --path orbit --frames 10 --size 96x64 -o scene >/dev/null
+"$bin/mmenc" scene/transforms.json -o orbit.mmv --keyint 4 --lossless --stats stats.json -q
+[ -s orbit.mmv ] || fail "mmenc wrote no stream"
+grep -q '"keyframes": 4' stats.json || fail "stats.json lacks the keyframe count: $(cat stats.json)"
+
+# PNG output, one per frame, lexical order = frame order.
+"$bin/mmdec" orbit.mmv -o frames -q
+[ "$(ls frames | wc -l)" -eq 10 ] || fail "expected 10 PNGs, got $(ls frames | wc -l)"
+[ "$(ls frames | head -1)" = 000000.png ] || fail "first PNG is $(ls frames | head -1)"
+
+# MD5s: stable across runs, checked by --verify, a wrong one caught by frame.
+"$bin/mmdec" orbit.mmv --md5 -q > a.md5
+"$bin/mmdec" orbit.mmv --md5 -q > b.md5
+cmp -s a.md5 b.md5 || fail "two decodes gave different MD5s"
+[ "$(wc -l < a.md5)" -eq 10 ] || fail "expected 10 MD5 lines"
+"$bin/mmdec" orbit.mmv --verify a.md5 -q || fail "--verify rejected the stream's own MD5s"
+sed '3s/^./0/; 3s/^00/11/' a.md5 > bad.md5
+if "$bin/mmdec" orbit.mmv --verify bad.md5 -q 2> verify.err; then fail "--verify accepted a wrong MD5"; fi
+grep -q "frame 2" verify.err || fail "--verify did not name frame 2: $(cat verify.err)"
+
+# Seeking with --frames gives the same bytes as a full decode.
+"$bin/mmdec" orbit.mmv --md5 --frames 5:6 -q > part.md5
+diff <(sed -n '6,7p' a.md5) part.md5 >/dev/null || fail "--frames 5:6 differs from a full decode"
+
+# PSNR against the originals: lossless keyframes are exact.
+"$bin/mmdec" orbit.mmv --psnr scene/transforms.json --json psnr.json -q > psnr.txt
+grep -q "keyframes inf dB x 4" psnr.txt || fail "keyframes not exact: $(cat psnr.txt)"
+grep -q '"psnr_inbetweens"' psnr.json || fail "psnr.json incomplete"
+
+# A view at any t.
+"$bin/mmdec" orbit.mmv --face 1 --t 0.37 -o view.png -q
+[ -s view.png ] || fail "--t wrote no view"
+
+# Y4M into ffmpeg: every frame arrives.
+if command -v ffmpeg >/dev/null; then
+  "$bin/mmdec" orbit.mmv --y4m - -q | ffmpeg -hide_banner -nostats -f yuv4mpegpipe -i - -f null - 2> ffmpeg.log
+  grep -Eq "frame= *10 " ffmpeg.log || fail "ffmpeg did not decode 10 frames: $(tail -3 ffmpeg.log)"
+else
+  echo "ffmpeg not installed: skipping the Y4M pipe check" >&2
+fi
+
+# Errors name the file and the problem; nothing half-written is left.
+if "$bin/mmenc" missing/transforms.json -o never.mmv -q 2> err.txt; then fail "mmenc accepted a missing input"; fi
+grep -q "missing/transforms.json" err.txt || fail "mmenc error does not name the file: $(cat err.txt)"
+[ ! -e never.mmv ] || fail "mmenc left an output after failing"
+head -c 300 orbit.mmv > cut.mmv
+if "$bin/mmdec" cut.mmv --md5 -q > /dev/null 2> err.txt; then fail "mmdec accepted a truncated stream"; fi
+grep -q "truncated" err.txt || fail "truncation not reported: $(cat err.txt)"
+if "$bin/mmdec" orbit.mmv --y4m out.y4m --frames 2:99 -q 2> err.txt; then fail "bad --frames accepted"; fi
+[ ! -e out.y4m ] || fail "a failed run left out.y4m"
+ls | grep -q '\.tmp\|\.part' && fail "temporary files left behind: $(ls)"
+echo "cli_test: all checks passed"

@@ -1,0 +1,163 @@
+// The whole codec through the stream and the public C API: what the core
+// makes survives the bitstream bit for bit, decoding is repeatable and
+// seekable, and damaged streams are reported, never crash.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mm/enc/arc_encoder.h"
+#include "mm/enc/metrics.h"
+#include "mm/enc/sequence_encoder.h"
+#include "mmdec/mmdec.h"
+#include "museum_source.h"
+#include "synthesize.h"
+
+namespace {
+
+using mm::testing::MuseumSequence;
+
+struct Decoder {
+  MmdecContext* ctx = nullptr;
+  int open_result = 0;
+  explicit Decoder(const std::vector<std::uint8_t>& bytes) {
+    MmdecSettings s;
+    mmdec_default_settings(&s);
+    open_result = mmdec_open(&ctx, bytes.data(), bytes.size(), &s);
+  }
+  ~Decoder() { mmdec_close(&ctx); }
+  // Empty on failure.
+  std::vector<std::uint8_t> frame(std::uint32_t i) {
+    MmdecPicture p;
+    if (mmdec_decode_frame(ctx, i, &p) < 0) return {};
+    std::vector<std::uint8_t> bytes(p.data, p.data + std::size_t(p.height) * std::size_t(p.stride));
+    mmdec_picture_unref(&p);
+    return bytes;
+  }
+};
+
+const MuseumSequence& orbit() {
+  static const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::orbit, 60, 17, 320, 180);
+  return *seq;
+}
+
+std::vector<std::uint8_t> encode(const MuseumSequence& seq, bool lossless) {
+  mm::enc::SequenceSettings s;
+  s.keyint = 8;
+  s.keyframe.lossless = lossless;
+  mm::enc::SequenceStats stats;
+  return mm::enc::encode_sequence(seq.source(), s, stats);
+}
+
+TEST(CodecStream, InBetweensEqualTheCoreBitForBit) {
+  const MuseumSequence& seq = orbit();
+  const auto bytes = encode(seq, true);
+  Decoder dec(bytes);
+  ASSERT_EQ(dec.open_result, 0) << mmdec_last_error(dec.ctx);
+  mm::enc::PsnrAccumulator stream_psnr, core_psnr;
+  for (int key = 0; key < 16; key += 8) {
+    // What the core alone gives for this arc, with the stream's settings.
+    std::vector<mm::Camera> between(seq.cameras.begin() + key + 1, seq.cameras.begin() + key + 8);
+    const mm::enc::SourceView a{&seq.frames[std::size_t(key)].color, &seq.frames[std::size_t(key)].depth,
+                                seq.cameras[std::size_t(key)]};
+    const mm::enc::SourceView b{&seq.frames[std::size_t(key + 8)].color,
+                                &seq.frames[std::size_t(key + 8)].depth, seq.cameras[std::size_t(key + 8)]};
+    const mm::enc::ArcEncoding arc = mm::enc::encode_arc(a, b, between, mm::enc::SequenceSettings{}.arc);
+    const mm::RgbImage* sources[2] = {a.color, b.color};
+    mm::dec::SynthesisOptions options;
+    options.resampling = mm::dec::Resampling::bilinear;
+    mm::dec::SynthesisScratch scratch;
+    for (int k = 1; k < 8; ++k) {
+      mm::RgbImage core;
+      const auto* exact = arc.face.motion_model == 1 ? &arc.projective[std::size_t(k - 1)] : nullptr;
+      mm::dec::synthesize(arc.face, sources, mm::dec::face_params(arc.face, arc.t[std::size_t(k - 1)], exact),
+                          options, scratch, core);
+      const auto decoded = dec.frame(std::uint32_t(key + k));
+      ASSERT_EQ(decoded, core.pixels) << "frame " << key + k;
+      mm::RgbImage img = core;
+      core_psnr.add(mm::enc::psnr(core, seq.frames[std::size_t(key + k)].color));
+      img.pixels = decoded;
+      stream_psnr.add(mm::enc::psnr(img, seq.frames[std::size_t(key + k)].color));
+    }
+  }
+  std::printf("orbit 320x180: in-betweens %.3f dB through the stream, %.3f dB from the core\n",
+              stream_psnr.total().rgb, core_psnr.total().rgb);
+  // Lossless keyframes decode to the originals.
+  EXPECT_EQ(dec.frame(8), seq.frames[8].color.pixels);
+}
+
+TEST(CodecStream, DecodingIsRepeatableAndSeekable) {
+  const auto bytes = encode(orbit(), false);
+  std::vector<std::vector<std::uint8_t>> in_order;
+  {
+    Decoder dec(bytes);
+    ASSERT_EQ(dec.open_result, 0) << mmdec_last_error(dec.ctx);
+    for (std::uint32_t i = 0; i < 17; ++i) in_order.push_back(dec.frame(i));
+  }
+  {
+    Decoder again(bytes);
+    for (std::uint32_t i = 0; i < 17; ++i)
+      EXPECT_EQ(again.frame(i), in_order[i]) << "second decode, frame " << i;
+  }
+  for (std::uint32_t k : {13u, 3u, 16u, 0u, 9u}) {
+    Decoder alone(bytes);  // a fresh decoder: frame k with nothing decoded before
+    EXPECT_EQ(alone.frame(k), in_order[k]) << "seek to frame " << k;
+  }
+  Decoder backwards(bytes);
+  for (std::uint32_t i = 17; i-- > 0;) EXPECT_EQ(backwards.frame(i), in_order[i]) << "backwards, frame " << i;
+}
+
+TEST(CodecStream, EveryTruncationAndSampledBitFlipsAreReported) {
+  const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::slide, 60, 5, 24, 16);
+  mm::enc::SequenceSettings s;
+  s.keyint = 4;
+  s.keyframe.lossless = true;
+  mm::enc::SequenceStats stats;
+  const auto bytes = mm::enc::encode_sequence(seq->source(), s, stats);
+  std::vector<std::vector<std::uint8_t>> good;
+  {
+    Decoder dec(bytes);
+    ASSERT_EQ(dec.open_result, 0);
+    for (std::uint32_t i = 0; i < 5; ++i) good.push_back(dec.frame(i));
+  }
+  for (std::size_t n = 0; n < bytes.size(); ++n) {
+    const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + std::ptrdiff_t(n));
+    Decoder dec(cut);
+    EXPECT_LT(dec.open_result, 0) << "truncated to " << n << " bytes";
+    EXPECT_GT(std::strlen(mmdec_last_error(dec.ctx)), 0u);
+  }
+  std::mt19937 rng(12345);
+  std::size_t rejected = 0, decoded_correctly = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    auto damaged = bytes;
+    const std::size_t bit = rng() % (damaged.size() * 8);
+    damaged[bit / 8] ^= std::uint8_t(1u << (bit % 8));
+    Decoder dec(damaged);
+    if (dec.open_result < 0) {
+      ++rejected;
+      continue;
+    }
+    // Accepted: then every frame must decode to exactly what it was.
+    for (std::uint32_t i = 0; i < 5; ++i)
+      ASSERT_EQ(dec.frame(i), good[i]) << "bit " << bit << ", frame " << i;
+    ++decoded_correctly;
+  }
+  std::printf("%zu-byte stream: %zu of 3000 single-bit flips rejected, %zu harmless (minor version byte)\n",
+              bytes.size(), rejected, decoded_correctly);
+  EXPECT_GT(rejected, 2900u);
+}
+
+TEST(CodecStream, DamagedChunkIsNamed) {
+  const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::slide, 60, 5, 24, 16);
+  mm::enc::SequenceSettings s;
+  s.keyint = 4;
+  mm::enc::SequenceStats stats;
+  auto bytes = mm::enc::encode_sequence(seq->source(), s, stats);
+  bytes[bytes.size() / 2] ^= 0x10;
+  Decoder dec(bytes);
+  EXPECT_LT(dec.open_result, 0);
+  const std::string error = mmdec_last_error(dec.ctx);
+  EXPECT_NE(error.find("checksum mismatch"), std::string::npos) << error;
+  EXPECT_NE(error.find("chunk at offset"), std::string::npos) << error;
+}
+
+}  // namespace
