@@ -95,7 +95,7 @@ std::vector<std::uint8_t> tiny_stream() {
   mm::bs::Node n;
   n.payload = {1, 2, 3};
   w.node(n);
-  for (std::uint32_t i = 0; i < 2; ++i) w.frame({i, mm::bs::FrameType::node, 0, 0, {}});
+  for (std::uint32_t i = 0; i < 2; ++i) w.frame(mm::bs::node_frame(i, 0));
   return w.finish();
 }
 

@@ -139,7 +139,8 @@ void StreamWriter::face(const Face& f, int zstd_level) {
   w.u8(f.max_block_log2);
   if (f.motion_model == 1)
     for (int s = 0; s < f.source_count; ++s)
-      for (const ProjectiveParams& p : f.endpoints[std::size_t(s)]) write_projective(w, p);
+      for (int j = 0; j < f.source_count; ++j)
+        write_projective(w, f.endpoints[std::size_t(s)][std::size_t(j)]);
   w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
   chunk("FACE", f.face_id, w.data());
 }
@@ -150,6 +151,7 @@ void StreamWriter::frame(const FrameRecord& fr) {
   w.u8(std::uint8_t(fr.type));
   w.u32(fr.ref_id);
   w.u32(fr.type == FrameType::face ? fr.t : 0);
+  w.u32(fr.type == FrameType::face ? fr.t2 : 0);
   w.u8(std::uint32_t(fr.projective.size()));
   for (const ProjectiveParams& p : fr.projective) write_projective(w, p);
   w.u32(0);  // hole_patch_count: sent hole pixels arrive with a later version
@@ -236,6 +238,7 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       const std::uint32_t type = pr.u8();
       f.ref_id = pr.u32();
       f.t = pr.u32();
+      f.t2 = pr.u32();
       const std::uint32_t param_count = pr.u8();
       if (param_count > 3) return error = where + ": projective_param_count exceeds 3", false;
       f.projective.resize(param_count);
@@ -252,11 +255,14 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       if (f.type == FrameType::node) {
         if (f.ref_id >= map.nodes.size() || !map.nodes[f.ref_id].payload)
           return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
-        if (f.t != 0 || param_count != 0) return error = fw + ": a node frame carries no t or params", false;
+        if (f.t != 0 || f.t2 != 0 || param_count != 0)
+          return error = fw + ": a node frame carries no t or params", false;
       } else {
         if (f.ref_id >= map.faces.size() || !map.faces[f.ref_id].payload)
           return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
-        if (f.t > 65536u) return error = fw + ": t " + std::to_string(f.t) + " exceeds 65536", false;
+        if (std::uint64_t(f.t) + f.t2 > 65536u)
+          return error = fw + ": t + t2 = " + std::to_string(std::uint64_t(f.t) + f.t2) + " exceeds 65536",
+                 false;
       }
       map.frames[f.frame_index] = f;
       frame_seen[f.frame_index] = 1;
@@ -343,10 +349,13 @@ bool read_face(const ChunkRef& c, const SequenceHeader& header, std::uint32_t no
     return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
   if (f.resampling > 1) return error = where + ": unknown resampling " + std::to_string(f.resampling), false;
   if (f.max_block_log2 > kMaxBlockLog2) return error = where + ": max_block_log2 exceeds 8", false;
+  if (f.source_count == 3 && f.motion_model != 1)
+    return error = where + ": a three-source face must use motion_model 1", false;
   if (f.motion_model == 1)
     for (int s = 0; s < f.source_count; ++s)
-      for (ProjectiveParams& p : f.endpoints[std::size_t(s)])
-        if (!read_projective(r, p)) return error = where + ": endpoint params missing or out of range", false;
+      for (int j = 0; j < f.source_count; ++j)
+        if (!read_projective(r, f.endpoints[std::size_t(s)][std::size_t(j)]))
+          return error = where + ": endpoint params missing or out of range", false;
   std::string why;
   if (!read_block_list(r.position(), r.remaining(), header.width, header.height, f, why))
     return error = where + ": " + why, false;

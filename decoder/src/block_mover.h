@@ -35,8 +35,9 @@ FrameParams arc_params(std::uint32_t t);
 
 // The same, with each source's projective params for motion_model 1: the
 // frame's own when it carries them, else blended from the face's endpoints.
-FrameParams face_params(const bs::Face& face, std::uint32_t t,
-                        const std::vector<bs::ProjectiveParams>* exact);
+// Three-source faces weigh their sources (65536 - t - t2, t, t2).
+FrameParams face_params(const bs::Face& face, std::uint32_t t, const std::vector<bs::ProjectiveParams>* exact,
+                        std::uint32_t t2 = 0);
 
 // The displacement (1/16 px) the decoder gives block `b` of a source of
 // width x height; false if the block is not drawn (behind the camera).

@@ -57,8 +57,8 @@ const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
 }
 
 bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
-                                    const std::vector<bs::ProjectiveParams>* exact) {
-  if (t > bs::kTOne) return error = "t " + std::to_string(t) + " exceeds 65536", false;
+                                    const std::vector<bs::ProjectiveParams>* exact, std::uint32_t t2) {
+  if (std::uint64_t(t) + t2 > bs::kTOne) return error = "t + t2 exceeds 65536", false;
   const bs::Face* f = face(face_id, error);
   if (!f) return false;
   if (f->source_count != 2)
@@ -79,7 +79,7 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
                    ": a frame's projective params do not fit the face",
            false;
   synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
-             face_params(*f, t, exact), options, scratch_, out);
+             face_params(*f, t, exact, t2), options, scratch_, out);
   return true;
 }
 
@@ -95,7 +95,7 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
     out = *img;
     return true;
   }
-  return synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective);
+  return synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2);
 }
 
 }  // namespace mm::dec

@@ -25,7 +25,7 @@ class StreamDecoder {
   bool decode_frame(std::uint32_t index, RgbImage& out, std::string& error);
   // `exact`: the frame's own projective params, if it carries them.
   bool synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
-                       const std::vector<bs::ProjectiveParams>* exact = nullptr);
+                       const std::vector<bs::ProjectiveParams>* exact = nullptr, std::uint32_t t2 = 0);
 
   int threads = 1;
 

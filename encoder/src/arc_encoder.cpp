@@ -171,7 +171,8 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
   enc.face.motion_model = std::uint8_t(model);
   if (model == 1) {
     enc.projective = fixed;
-    for (int src = 0; src < 2; ++src) enc.face.endpoints[std::size_t(src)] = endpoints[std::size_t(src)];
+    for (std::size_t src = 0; src < 2; ++src)
+      for (std::size_t end = 0; end < 2; ++end) enc.face.endpoints[src][end] = endpoints[src][end];
   }
   order_back_to_front(all);
   // The stream does not carry the order: decoders derive it from the labels.

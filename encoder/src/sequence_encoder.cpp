@@ -73,7 +73,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
     writer.node(node);
     stats.bytes_keyframes += writer.size() - before;
     const std::size_t frame_before = writer.size();
-    writer.frame({std::uint32_t(key.frame), bs::FrameType::node, std::uint32_t(k), 0, {}});
+    writer.frame(bs::node_frame(std::uint32_t(key.frame), std::uint32_t(k)));
     stats.bytes_other += writer.size() - frame_before;
     if (progress) progress(key.frame + 1, source.frame_count);
   };
@@ -95,9 +95,9 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
     stats.bytes_maps += writer.size() - before;
     before = writer.size();
     for (std::size_t f = a.frame + 1; f < b.frame; ++f)
-      writer.frame(
-          {std::uint32_t(f), bs::FrameType::face, face.face_id, arc.t[f - a.frame - 1],
-           face.motion_model == 1 ? arc.projective[f - a.frame - 1] : std::vector<bs::ProjectiveParams>{}});
+      writer.frame(bs::face_frame(
+          std::uint32_t(f), face.face_id, arc.t[f - a.frame - 1],
+          face.motion_model == 1 ? arc.projective[f - a.frame - 1] : std::vector<bs::ProjectiveParams>{}));
     stats.bytes_other += writer.size() - before;
     stats.blocks += arc.face.blocks.size();
     stats.block_pixels += arc.stats.pixels;

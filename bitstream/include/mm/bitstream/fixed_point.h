@@ -88,14 +88,17 @@ inline constexpr bool projective_displacement(const ProjectiveParams& p, std::in
   return true;
 }
 
-// The parameters at t = T / 65536 between those at t = 0 and t = 1, for views
-// between coded frames: each entry rounded half up.
+// The parameters of a view between coded frames, blended from those at the
+// face's nodes with weights (65536 - t - t2, t, t2) / 65536: for an arc
+// (t2 = 0) the view at t between its two nodes. Each entry rounded half up.
 inline constexpr ProjectiveParams blend_projective(const ProjectiveParams& at0, const ProjectiveParams& at1,
-                                                   std::uint32_t t) {
+                                                   const ProjectiveParams& at2, std::uint32_t t,
+                                                   std::uint32_t t2) {
   ProjectiveParams out;
-  const std::int64_t w1 = t, w0 = std::int64_t(kTOne) - t, half = std::int64_t(1) << (kTFracBits - 1);
-  for (int i = 0; i < 9; ++i) out.m[i] = (w0 * at0.m[i] + w1 * at1.m[i] + half) >> kTFracBits;
-  for (int i = 0; i < 3; ++i) out.e[i] = (w0 * at0.e[i] + w1 * at1.e[i] + half) >> kTFracBits;
+  const std::int64_t w1 = t, w2 = t2, w0 = std::int64_t(kTOne) - t - t2,
+                     half = std::int64_t(1) << (kTFracBits - 1);
+  for (int i = 0; i < 9; ++i) out.m[i] = (w0 * at0.m[i] + w1 * at1.m[i] + w2 * at2.m[i] + half) >> kTFracBits;
+  for (int i = 0; i < 3; ++i) out.e[i] = (w0 * at0.e[i] + w1 * at1.e[i] + w2 * at2.e[i] + half) >> kTFracBits;
   return out;
 }
 

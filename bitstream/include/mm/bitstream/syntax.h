@@ -76,9 +76,9 @@ struct Face {
   std::uint8_t motion_model = 0;  // 0: polynomial trajectories, 1: projective
   std::uint8_t resampling = 1;    // 0: nearest pixel, 1: bilinear at 1/16 px
   std::uint8_t max_block_log2 = 5;
-  // motion_model 1: each source's params at t = 0 and t = 1, for views
-  // between coded frames.
-  std::array<std::array<ProjectiveParams, 2>, 3> endpoints{};
+  // motion_model 1: endpoints[s][j] takes source s's pixels to node j's
+  // camera (j < source_count); views between coded frames blend them.
+  std::array<std::array<ProjectiveParams, 3>, 3> endpoints{};
   std::vector<Block> blocks;
 };
 
@@ -89,10 +89,31 @@ struct FrameRecord {
   std::uint32_t frame_index = 0;
   FrameType type = FrameType::node;
   std::uint32_t ref_id = 0;  // node_id or face_id
-  std::uint32_t t = 0;       // face frames: 1/65536, in [0, 65536]
+  std::uint32_t t = 0;       // face frames: 1/65536, in [0, 65536]: weight of source 1
+  std::uint32_t t2 = 0;      // three-source faces: weight of source 2; t + t2 <= 65536
   // Faces with motion_model 1: each source's exact params for this frame.
   std::vector<ProjectiveParams> projective;
 };
+
+inline FrameRecord node_frame(std::uint32_t frame_index, std::uint32_t node_id) {
+  FrameRecord f;
+  f.frame_index = frame_index;
+  f.type = FrameType::node;
+  f.ref_id = node_id;
+  return f;
+}
+
+inline FrameRecord face_frame(std::uint32_t frame_index, std::uint32_t face_id, std::uint32_t t,
+                              std::vector<ProjectiveParams> projective = {}, std::uint32_t t2 = 0) {
+  FrameRecord f;
+  f.frame_index = frame_index;
+  f.type = FrameType::face;
+  f.ref_id = face_id;
+  f.t = t;
+  f.t2 = t2;
+  f.projective = std::move(projective);
+  return f;
+}
 
 struct IndexEntry {
   std::array<char, 4> type{};
