@@ -40,6 +40,9 @@ if(MM_BUILD_TOOLS)
 endif()
 
 add_subdirectory(bench)
+if(MM_BUILD_TOOLS)
+  add_subdirectory(conformance)
+endif()
 
 if(MM_BUILD_TESTS)
   enable_testing()

@@ -3,6 +3,7 @@
 add_library(mm_encoder STATIC
   src/arc_encoder.cpp
   src/correspondence.cpp
+  src/face_encoder.cpp
   src/keyframe_encoder.cpp
   src/priority.cpp
   src/projective_model.cpp

@@ -32,3 +32,7 @@ target_include_directories(codec_stream_test PRIVATE support)
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
+
+mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_cli_common
+  LABELS conformance)
+target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")

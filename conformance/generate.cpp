@@ -1,0 +1,449 @@
+// Writes the conformance suite: valid streams with their per-frame MD5s and
+// a one-line description each, and invalid streams with the exact error a
+// decoder must report. The MD5s come from this project's decoder, which the
+// suite then holds to them on every build.
+//   mm_conformance_gen OUT_DIR   (OUT_DIR/streams, OUT_DIR/md5, OUT_DIR/invalid)
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/md5.h"
+#include "mm/bitstream/stream.h"
+#include "mm/enc/face_encoder.h"
+#include "mm/enc/keyframe_encoder.h"
+#include "mm/enc/sequence_encoder.h"
+#include "mm/scene/camera_path.h"
+#include "mm/scene/render.h"
+#include "mmdec/mmdec.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<std::uint8_t>;
+
+struct Rendered {
+  std::vector<mm::scene::RenderedFrame> frames;
+  std::vector<mm::Camera> cameras;
+};
+
+Rendered render(mm::scene::PathKind path, int path_frames, int count, int w, int h,
+                mm::scene::LatticeSize lattice = {}) {
+  Rendered r;
+  const auto poses = mm::scene::make_camera_path(path, path_frames, lattice);
+  for (int i = 0; i < count; ++i) {
+    mm::Camera c;
+    c.k = mm::scene::default_intrinsics(w, h);
+    c.cam_to_world = poses[std::size_t(i)].cam_to_world;
+    r.cameras.push_back(c);
+    r.frames.push_back(mm::scene::render_museum(c, {w, h, 1, 1}));
+  }
+  return r;
+}
+
+mm::enc::FrameSource source_of(const Rendered& r) {
+  mm::enc::FrameSource s;
+  s.frame_count = r.frames.size();
+  s.width = r.frames[0].color.width;
+  s.height = r.frames[0].color.height;
+  s.camera = [&r](std::size_t i) { return r.cameras[i]; };
+  s.load = [&r](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
+    c = r.frames[i].color;
+    d = r.frames[i].depth;
+  };
+  return s;
+}
+
+Bytes encode(const Rendered& r, const std::function<void(mm::enc::SequenceSettings&)>& tune) {
+  mm::enc::SequenceSettings s;
+  tune(s);
+  mm::enc::SequenceStats stats;
+  return mm::enc::encode_sequence(source_of(r), s, stats);
+}
+
+mm::bs::Node node_of(std::uint32_t id, std::uint32_t frame, const mm::RgbImage& img, bool lossless) {
+  mm::bs::Node n;
+  n.node_id = id;
+  n.frame_index = frame;
+  mm::enc::KeyframeSettings ks;
+  ks.lossless = lossless;
+  ks.quality = 50;
+  const auto coded = mm::enc::encode_keyframe(img, ks);
+  n.keyframe_codec = coded.codec;
+  n.payload = coded.payload;
+  return n;
+}
+
+void write(const fs::path& path, const Bytes& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+// The decoder's first error on a stream, or "" if every frame decodes.
+std::string first_error(const Bytes& bytes, std::string* md5_lines) {
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  MmdecContext* c = nullptr;
+  std::string error;
+  if (mmdec_open(&c, bytes.data(), bytes.size(), &s) < 0) {
+    error = mmdec_last_error(c);
+  } else {
+    MmdecStreamInfo info;
+    mmdec_get_info(c, &info);
+    for (std::uint32_t i = 0; i < info.frame_count; ++i) {
+      MmdecPicture p;
+      if (mmdec_decode_frame(c, i, &p) < 0) {
+        error = mmdec_last_error(c);
+        break;
+      }
+      mm::cli::Md5 md5;
+      for (std::uint32_t y = 0; y < p.height; ++y)
+        md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
+      if (md5_lines) {
+        static const char* hex = "0123456789abcdef";
+        for (std::uint8_t b : md5.finish()) {
+          *md5_lines += hex[b >> 4];
+          *md5_lines += hex[b & 15];
+        }
+        *md5_lines += "  " + std::to_string(i) + "\n";
+      }
+      mmdec_picture_unref(&p);
+    }
+  }
+  mmdec_close(&c);
+  return error;
+}
+
+struct Suite {
+  fs::path dir;
+  std::size_t total = 0;
+
+  void valid(const std::string& name, const std::string& description, const Bytes& bytes) {
+    std::string md5;
+    const std::string error = first_error(bytes, &md5);
+    if (!error.empty()) throw std::runtime_error(name + ": does not decode: " + error);
+    write(dir / "streams" / (name + ".mmv"), bytes);
+    write_text(dir / "streams" / (name + ".txt"), description + "\n");
+    write_text(dir / "md5" / (name + ".md5"), md5);
+    total += bytes.size();
+    std::printf("%-28s %8zu bytes  %s\n", name.c_str(), bytes.size(), description.c_str());
+  }
+
+  void invalid(const std::string& name, const std::string& description, const Bytes& bytes) {
+    const std::string error = first_error(bytes, nullptr);
+    if (error.empty()) throw std::runtime_error(name + ": an invalid stream decoded");
+    write(dir / "invalid" / (name + ".mmv"), bytes);
+    write_text(dir / "invalid" / (name + ".txt"), description + "\n");
+    write_text(dir / "invalid" / (name + ".error"), error + "\n");
+    total += bytes.size();
+    std::printf("%-28s %8zu bytes  %s\n    -> %s\n", name.c_str(), bytes.size(), description.c_str(), error.c_str());
+  }
+};
+
+// A hand-made stream: two lossless 8x8 nodes and one face of `blocks`.
+Bytes tiny_face_stream(const std::vector<mm::bs::Block>& blocks, std::uint8_t motion_model,
+                       const std::vector<std::uint32_t>& ts,
+                       const std::function<void(mm::bs::Face&, std::vector<mm::bs::FrameRecord>&)>& edit = {}) {
+  mm::RgbImage a(8, 8), b(8, 8);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    a.pixels[i] = std::uint8_t(i * 7);
+    b.pixels[i] = std::uint8_t(255 - i * 5);
+  }
+  mm::bs::SequenceHeader h;
+  h.width = h.height = 8;
+  h.frame_count = std::uint32_t(ts.size() + 2);
+  h.node_count = 2;
+  h.face_count = 1;
+  mm::bs::Face face;
+  face.motion_model = motion_model;
+  face.node_ids = {0, 1, 0};
+  face.max_block_log2 = 3;
+  face.resampling = 1;
+  face.blocks = blocks;
+  for (auto& per_source : face.endpoints)
+    for (auto& p : per_source) p = mm::bs::identity_projective();
+  std::vector<mm::bs::FrameRecord> frames;
+  frames.push_back(mm::bs::node_frame(0, 0));
+  for (std::size_t k = 0; k < ts.size(); ++k) {
+    std::vector<mm::bs::ProjectiveParams> params;
+    if (motion_model == 1) params = {mm::bs::identity_projective(), mm::bs::identity_projective()};
+    frames.push_back(mm::bs::face_frame(std::uint32_t(k + 1), 0, ts[k], params));
+  }
+  frames.push_back(mm::bs::node_frame(std::uint32_t(ts.size() + 1), 1));
+  if (edit) edit(face, frames);
+  mm::bs::StreamWriter w(h);
+  w.node(node_of(0, 0, a, true));
+  w.node(node_of(1, std::uint32_t(ts.size() + 1), b, true));
+  w.face(face);
+  for (const auto& f : frames) w.frame(f);
+  return w.finish();
+}
+
+mm::bs::Block blk(int x, int y, int log2, int source, std::int32_t lx, std::int32_t ly, std::int32_t qx,
+                  std::int32_t qy, std::uint16_t disparity) {
+  mm::bs::Block b;
+  b.x = std::uint16_t(x);
+  b.y = std::uint16_t(y);
+  b.size_log2 = std::uint8_t(log2);
+  b.source = std::uint8_t(source);
+  b.linear_x = lx;
+  b.linear_y = ly;
+  b.has_quadratic = qx != 0 || qy != 0;
+  b.quadratic_x = qx;
+  b.quadratic_y = qy;
+  b.disparity = disparity;
+  return b;
+}
+
+// Re-seals a chunk after its payload was edited, so only the edit is wrong.
+void reseal(Bytes& bytes, std::size_t chunk_offset);
+
+}  // namespace
+
+#include "mm/bitstream/crc32.h"
+
+namespace {
+
+void reseal(Bytes& bytes, std::size_t off) {
+  const std::uint32_t size = std::uint32_t(bytes[off]) | std::uint32_t(bytes[off + 1]) << 8 |
+                             std::uint32_t(bytes[off + 2]) << 16 | std::uint32_t(bytes[off + 3]) << 24;
+  const std::uint32_t crc = mm::bs::crc32(bytes.data() + off + 4, std::size_t(size) + 4);
+  for (int i = 0; i < 4; ++i) bytes[off + 8 + size + std::size_t(i)] = std::uint8_t(crc >> (8 * i));
+}
+
+std::size_t find_chunk(const Bytes& bytes, const char* type) {
+  std::size_t pos = mm::bs::kFileHeaderSize;
+  while (pos + 12 <= bytes.size()) {
+    const std::uint32_t size = std::uint32_t(bytes[pos]) | std::uint32_t(bytes[pos + 1]) << 8 |
+                               std::uint32_t(bytes[pos + 2]) << 16 | std::uint32_t(bytes[pos + 3]) << 24;
+    if (std::equal(type, type + 4, bytes.begin() + std::ptrdiff_t(pos) + 4)) return pos;
+    pos += std::size_t(size) + 12;
+  }
+  throw std::runtime_error(std::string("no chunk ") + type);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: mm_conformance_gen OUT_DIR\n");
+    return 2;
+  }
+  Suite suite{argv[1]};
+  try {
+    for (const char* sub : {"streams", "md5", "invalid"}) fs::create_directories(suite.dir / sub);
+    using mm::scene::PathKind;
+
+    const Rendered slide = render(PathKind::slide, 60, 9, 96, 64);
+    suite.valid("lossless_slide_linear", "lossless keyframes; slide: linear trajectories only; bilinear; 3 arcs",
+                encode(slide, [](auto& s) {
+                  s.keyint = 4;
+                  s.keyframe.lossless = true;
+                  s.arc.motion_model = 0;
+                }));
+    const Rendered orbit = render(PathKind::orbit, 30, 17, 96, 64);
+    suite.valid("av1_orbit_quadratic",
+                "AV1 keyframes; orbit keys 16 frames apart: quadratic trajectories; nearest-pixel resampling",
+                encode(orbit, [](auto& s) {
+                  s.keyint = 16;
+                  s.keyframe.lossless = false;
+                  s.keyframe.quality = 60;
+                  s.arc.motion_model = 0;
+                  s.arc.quadratic_tolerance_px = 0.05;
+                  s.bilinear = false;
+                }));
+    const Rendered walk = render(PathKind::walk, 40, 17, 80, 48);
+    suite.valid("projective_walk", "projective motion model on a curved walk with pitch; AV1 keyframes",
+                encode(walk, [](auto& s) {
+                  s.keyint = 8;
+                  s.keyframe.lossless = false;
+                  s.keyframe.quality = 40;
+                  s.arc.motion_model = 1;
+                }));
+    const Rendered deep = render(PathKind::slide, 60, 3, 260, 140);
+    suite.valid("quadtree_all_depths", "260x140 (no block size divides it), 256-pixel roots: blocks of 1 to 128",
+                encode(deep, [](auto& s) {
+                  s.keyint = 2;
+                  s.keyframe.lossless = true;
+                  s.arc.max_block_log2 = 8;
+                  s.arc.motion_model = 0;
+                }));
+    const Rendered wide_pan = render(PathKind::pan, 800, 3, 260, 140);
+    suite.valid("quadtree_256", "260x140 pan by a fraction of a degree at threshold 2: 256-pixel blocks",
+                encode(wide_pan, [](auto& s) {
+                  s.keyint = 2;
+                  s.keyframe.lossless = false;
+                  s.keyframe.quality = 30;
+                  s.arc.max_block_log2 = 8;
+                  s.arc.threshold_px = 2;
+                  s.arc.motion_model = 1;
+                }));
+    const Rendered pan = render(PathKind::pan, 400, 3, 16, 16);
+    suite.valid("quadtree_single_block", "16x16 pan by a fraction of a degree: one 16x16 block per source",
+                encode(pan, [](auto& s) {
+                  s.keyint = 2;
+                  s.keyframe.lossless = true;
+                  s.arc.max_block_log2 = 4;
+                  s.arc.threshold_px = 2;
+                  s.arc.motion_model = 1;
+                }));
+    const Rendered fine = render(PathKind::orbit, 20, 3, 12, 10);
+    suite.valid("quadtree_1x1", "12x10 orbit at threshold 0: 1x1 blocks", encode(fine, [](auto& s) {
+                  s.keyint = 2;
+                  s.keyframe.lossless = true;
+                  s.arc.threshold_px = 0;
+                  s.arc.motion_model = 0;
+                }));
+    const Rendered one = render(PathKind::slide, 9, 3, 1, 1);
+    suite.valid("tiny_1x1", "1x1 frames", encode(one, [](auto& s) {
+                  s.keyint = 2;
+                  s.keyframe.lossless = true;
+                }));
+    const Rendered odd = render(PathKind::dolly, 20, 5, 3, 5);
+    suite.valid("odd_3x5", "3x5 frames; dolly; AV1 keyframes", encode(odd, [](auto& s) {
+                  s.keyint = 4;
+                  s.keyframe.lossless = false;
+                  s.keyframe.quality = 70;
+                }));
+    const Rendered still = render(PathKind::still, 5, 5, 40, 24);
+    suite.valid("still_copy", "static camera: faces without blocks (frames copy their first node)",
+                encode(still, [](auto& s) {
+                  s.keyint = 4;
+                  s.keyframe.lossless = true;
+                }));
+
+    // Hand-made edge cases.
+    const std::int32_t cmax = mm::bs::kMaxCoefficient;
+    suite.valid("largest_offsets",
+                "coefficients at +-2^20 (1/16 px) and t at 0, 1/2 and 1: blocks far outside the frame, holes",
+                tiny_face_stream({blk(0, 0, 2, 0, cmax, -cmax, -cmax, cmax, 100), blk(4, 4, 2, 0, 0, 0, 0, 0, 200),
+                                  blk(0, 0, 3, 1, -cmax, cmax, cmax, -cmax, 300), blk(4, 0, 2, 0, 16, 0, 0, 0, 50)},
+                                 0, {0, 32768, 65536}));
+    suite.valid("t_at_0_and_1", "in-betweens at exactly t = 0 and t = 1, both resamplings",
+                tiny_face_stream({blk(0, 0, 3, 0, 24, 8, 0, 0, 10), blk(0, 0, 3, 1, -24, -8, 0, 0, 10)}, 0,
+                                 {0, 65536, 1, 65535}));
+    {
+      // Projective params at their bounds.
+      auto b0 = blk(0, 0, 3, 0, 0, 0, 0, 0, 10);
+      b0.parallax = 65535;
+      auto b1 = blk(0, 0, 2, 1, 0, 0, 0, 0, 20);
+      suite.valid("projective_extremes", "projective params at the edges of their ranges; anchors behind the camera",
+                  tiny_face_stream({b0, b1}, 1, {100, 40000}, [](mm::bs::Face&, auto& frames) {
+                    auto& p = frames[1].projective;
+                    p[0].m[0] = p[0].m[4] = mm::bs::kMaxProjectiveLinear;
+                    p[0].m[2] = -mm::bs::kMaxProjectiveShift;
+                    p[0].e[0] = mm::bs::kMaxProjectiveEpipole;
+                    p[1].m[8] = -p[1].m[8];  // behind the camera: not drawn
+                    frames[2].projective[0].e[2] = -mm::bs::kMaxProjectiveEpipole;
+                  }));
+    }
+    {
+      // A three-source face on a 2x2 lattice of viewpoints.
+      const Rendered grid = render(PathKind::grid, 4, 4, 64, 48, {2, 2});
+      std::vector<mm::enc::SourceView> sources;
+      for (int i : {0, 1, 2}) sources.push_back({&grid.frames[std::size_t(i)].color, &grid.frames[std::size_t(i)].depth, grid.cameras[std::size_t(i)]});
+      // Targets: the centroid, an edge midpoint, and node 3's corner (outside the triangle).
+      std::vector<mm::enc::FaceTarget> targets;
+      auto mid = [&](double w1, double w2) {
+        mm::enc::FaceTarget t;
+        t.camera = grid.cameras[0];
+        const glm::dvec3 c0(grid.cameras[0].cam_to_world[3]), c1(grid.cameras[1].cam_to_world[3]),
+            c2(grid.cameras[2].cam_to_world[3]);
+        t.camera.cam_to_world[3] = glm::dvec4((1 - w1 - w2) * c0 + w1 * c1 + w2 * c2, 1.0);
+        t.t = std::uint32_t(std::lround(w1 * 65536));
+        t.t2 = std::uint32_t(std::lround(w2 * 65536));
+        return t;
+      };
+      targets = {mid(1.0 / 3, 1.0 / 3), mid(0.5, 0), mid(0, 0.5), mid(0, 0)};
+      mm::enc::ArcSettings as;
+      const auto face = mm::enc::encode_projective_face(sources, targets, as);
+      mm::bs::SequenceHeader h;
+      h.width = 64;
+      h.height = 48;
+      h.frame_count = 3 + std::uint32_t(targets.size());
+      h.node_count = 3;
+      h.face_count = 1;
+      mm::bs::StreamWriter w(h);
+      for (std::uint32_t i = 0; i < 3; ++i) {
+        w.node(node_of(i, i, grid.frames[i].color, true));
+        w.frame(mm::bs::node_frame(i, i));
+      }
+      mm::bs::Face f = face.face;
+      f.node_ids = {0, 1, 2};
+      w.face(f);
+      for (std::size_t k = 0; k < targets.size(); ++k)
+        w.frame(mm::bs::face_frame(std::uint32_t(3 + k), 0, targets[k].t, face.projective[k], targets[k].t2));
+      suite.valid("three_source_lattice",
+                  "a three-source face on a 2x2 viewpoint lattice: barycentric blends incl. a node itself", w.finish());
+    }
+
+    // Invalid streams.
+    const Bytes good = encode(slide, [](auto& s) {
+      s.keyint = 4;
+      s.keyframe.lossless = true;
+    });
+    suite.invalid("truncated", "the stream cut in half", Bytes(good.begin(), good.begin() + std::ptrdiff_t(good.size() / 2)));
+    {
+      Bytes b = good;
+      b[find_chunk(b, "FACE") + 20] ^= 0x01;
+      suite.invalid("bad_checksum", "one bit flipped inside a FACE chunk", b);
+    }
+    {
+      Bytes b = good;
+      b[8] = 2;
+      suite.invalid("unknown_version", "version 2.0", b);
+    }
+    {
+      Bytes b = good;
+      const std::size_t seqh = find_chunk(b, "SEQH");
+      b[seqh + 8] = 0x20;  // width 20000 = 0x4E20
+      b[seqh + 9] = 0x4E;
+      reseal(b, seqh);
+      suite.invalid("field_out_of_range", "SEQH width 20000, beyond the 16384 limit", b);
+    }
+    suite.invalid("offset_out_of_range", "a block coefficient of 2^20 + 1 (1/16 px): far outside any frame",
+                  tiny_face_stream({blk(0, 0, 3, 0, cmax + 1, 0, 0, 0, 10)}, 0, {32768}));
+    {
+      Bytes b = tiny_face_stream({blk(0, 0, 3, 0, 16, 0, 0, 0, 10), blk(0, 0, 3, 1, -16, 0, 0, 0, 10)}, 0, {32768});
+      // block_count is the first byte of the block list, after the face
+      // header (id, count, 2 node ids, motion, resampling, root size).
+      const std::size_t face = find_chunk(b, "FACE");
+      b[face + 8 + 4 + 1 + 8 + 3] = 7;
+      reseal(b, face);
+      suite.invalid("too_many_blocks", "a block list that claims 7 blocks and holds 2", b);
+    }
+    {
+      Bytes b = tiny_face_stream({blk(0, 0, 3, 0, 16, 0, 0, 0, 10)}, 0, {32768}, [](mm::bs::Face& f, auto&) {
+        f.node_ids = {0, 5, 0};
+      });
+      suite.invalid("missing_node", "a face naming node 5 of a 2-node stream", b);
+    }
+    {
+      mm::bs::SequenceHeader h;
+      h.width = h.height = 8;
+      h.frame_count = 2;
+      h.node_count = 3;
+      h.face_count = 0;
+      mm::bs::StreamWriter w(h);
+      mm::RgbImage img(8, 8);
+      w.node(node_of(0, 0, img, true));
+      w.frame(mm::bs::node_frame(0, 0));
+      w.frame(mm::bs::node_frame(1, 2));
+      suite.invalid("frame_names_unsent_node", "a frame record naming a node that was never sent", w.finish());
+    }
+    std::printf("total %zu bytes\n", suite.total);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,87 @@
+#include "mm/enc/face_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "mm/bitstream/block_list.h"
+#include "mm/enc/correspondence.h"
+#include "priority.h"
+#include "projective_model.h"
+#include "quadtree.h"
+
+namespace mm::enc {
+
+FaceEncoding encode_projective_face(std::span<const SourceView> sources, const std::vector<FaceTarget>& targets,
+                                    const ArcSettings& settings) {
+  const std::size_t n = sources.size();
+  if (n < 2 || n > 3) throw std::invalid_argument("a face has 2 or 3 sources");
+  FaceEncoding enc;
+  enc.face.source_count = std::uint8_t(n);
+  enc.face.motion_model = 1;
+  enc.face.max_block_log2 = std::uint8_t(settings.max_block_log2);
+
+  // Each source tracked into every target and every other node, so blocks
+  // hold together wherever the face is viewed from.
+  std::vector<Camera> cameras;
+  for (const FaceTarget& t : targets) cameras.push_back(t.camera);
+  for (const SourceView& s : sources) cameras.push_back(s.camera);
+  std::vector<std::vector<QuadBlock>> blocks(n);
+  double max_disparity = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const PixelTracks tracks = track_pixels(sources[s], cameras);
+    blocks[s] = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2);
+    for (const QuadBlock& b : blocks[s]) max_disparity = std::max(max_disparity, b.disparity);
+  }
+  const double unit = max_disparity > 0 ? max_disparity / 65535.0 : 1.0;
+
+  enc.projective.assign(targets.size(), std::vector<bs::ProjectiveParams>(n));
+  for (std::size_t k = 0; k < targets.size(); ++k)
+    for (std::size_t s = 0; s < n; ++s)
+      if (!quantise_projective(projective_between(sources[s].camera, targets[k].camera), unit, enc.projective[k][s]))
+        throw std::runtime_error("a target camera is too far from the face's nodes for the projective model");
+  for (std::size_t s = 0; s < n; ++s)
+    for (std::size_t j = 0; j < n; ++j)
+      if (!quantise_projective(projective_between(sources[s].camera, sources[j].camera), unit,
+                               enc.face.endpoints[s][j]))
+        throw std::runtime_error("the face's nodes are too far apart for the projective model");
+
+  // Priority in a frame at the nodes' mean position and mean view axis.
+  PriorityFrame common;
+  glm::dvec3 centre(0), forward(0);
+  for (const SourceView& s : sources) {
+    centre += glm::dvec3(s.camera.cam_to_world[3]);
+    forward -= glm::dvec3(s.camera.cam_to_world[2]);
+  }
+  common.centre = centre / double(n);
+  common.forward = glm::length(forward) > 1e-9 ? glm::normalize(forward) : -glm::dvec3(sources[0].camera.cam_to_world[2]);
+
+  std::vector<PrioritisedBlock> all;
+  const int width = sources[0].color->width, height = sources[0].color->height;
+  for (std::size_t s = 0; s < n; ++s) {
+    for (const QuadBlock& qb : blocks[s]) {
+      PrioritisedBlock pb;
+      pb.block.x = std::uint16_t(qb.x);
+      pb.block.y = std::uint16_t(qb.y);
+      pb.block.size_log2 = std::uint8_t(qb.size_log2);
+      pb.block.source = std::uint8_t(s);
+      pb.block.parallax = std::uint16_t(std::clamp(std::lround(qb.disparity / unit), 0L, 65535L));
+      pb.world = qb.world;
+      pb.depth = common.depth(qb.world);
+      all.push_back(pb);
+      ++enc.stats.blocks[std::min<std::size_t>(s, 1)];
+      const int size = 1 << qb.size_log2;
+      enc.stats.pixels += std::size_t(std::min(size, width - qb.x)) * std::size_t(std::min(size, height - qb.y));
+    }
+  }
+  order_back_to_front(all);
+  const int root_log2 = settings.max_block_log2;
+  std::stable_sort(all.begin(), all.end(), [root_log2](const PrioritisedBlock& p, const PrioritisedBlock& q) {
+    return bs::drawn_before(p.block, q.block, root_log2);
+  });
+  for (const PrioritisedBlock& pb : all) enc.face.blocks.push_back(pb.block);
+  enc.stats.motion_model = 1;
+  return enc;
+}
+
+}  // namespace mm::enc

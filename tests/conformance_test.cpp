@@ -1,0 +1,151 @@
+// The conformance runner (ctest -L conformance): every stream decodes to its
+// MD5s with one decoder thread and with two; every invalid stream is
+// rejected with exactly its error; and the suite covers every syntax element
+// and decoding tool it claims to.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "../tools/common/md5.h"
+#include "mm/bitstream/stream.h"
+#include "mmdec/mmdec.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kDir = MM_CONFORMANCE_DIR;
+
+std::vector<std::uint8_t> read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// MD5 lines as mmdec --md5 prints them, or the first error.
+std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std::string& error) {
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  s.n_threads = threads;
+  MmdecContext* c = nullptr;
+  std::string lines;
+  if (mmdec_open(&c, bytes.data(), bytes.size(), &s) < 0) {
+    error = mmdec_last_error(c);
+    mmdec_close(&c);
+    return lines;
+  }
+  MmdecStreamInfo info;
+  mmdec_get_info(c, &info);
+  for (std::uint32_t i = 0; i < info.frame_count; ++i) {
+    MmdecPicture p;
+    if (mmdec_decode_frame(c, i, &p) < 0) {
+      error = mmdec_last_error(c);
+      break;
+    }
+    mm::cli::Md5 md5;
+    for (std::uint32_t y = 0; y < p.height; ++y) md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
+    static const char* hex = "0123456789abcdef";
+    for (std::uint8_t b : md5.finish()) {
+      lines += hex[b >> 4];
+      lines += hex[b & 15];
+    }
+    lines += "  " + std::to_string(i) + "\n";
+    mmdec_picture_unref(&p);
+  }
+  mmdec_close(&c);
+  return lines;
+}
+
+std::vector<fs::path> streams_in(const char* sub) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(kDir / sub))
+    if (e.path().extension() == ".mmv") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Conformance, EveryStreamMatchesItsMd5sWithOneAndTwoThreads) {
+  const auto streams = streams_in("streams");
+  ASSERT_GE(streams.size(), 10u);
+  for (const fs::path& s : streams) {
+    const std::string name = s.stem().string();
+    const std::string expected = read_text(kDir / "md5" / (name + ".md5"));
+    ASSERT_FALSE(expected.empty()) << name << ": no MD5 file";
+    const auto bytes = read_bytes(s);
+    for (int threads : {1, 2}) {
+      std::string error;
+      const std::string got = decode_md5s(bytes, threads, error);
+      EXPECT_EQ(error, "") << name;
+      EXPECT_EQ(got, expected) << name << " with " << threads << " thread(s)";
+    }
+  }
+}
+
+TEST(Conformance, EveryInvalidStreamIsRejectedWithItsError) {
+  const auto streams = streams_in("invalid");
+  ASSERT_GE(streams.size(), 7u);
+  for (const fs::path& s : streams) {
+    const std::string name = s.stem().string();
+    std::string expected = read_text(kDir / "invalid" / (name + ".error"));
+    while (!expected.empty() && expected.back() == '\n') expected.pop_back();
+    std::string error;
+    decode_md5s(read_bytes(s), 1, error);
+    EXPECT_EQ(error, expected) << name;
+  }
+}
+
+TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
+  std::set<std::string> seen;
+  for (const fs::path& s : streams_in("streams")) {
+    const auto bytes = read_bytes(s);
+    mm::bs::StreamMap map;
+    std::string error;
+    ASSERT_TRUE(mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) << error;
+    if (map.header.width == 1 && map.header.height == 1) seen.insert("size 1x1");
+    if (map.header.width % 2 && map.header.height % 2) seen.insert("odd size");
+    if (map.header.width % 8 && map.header.width > 256) seen.insert("width no block size divides");
+    for (const auto& c : map.nodes) {
+      mm::bs::Node n;
+      ASSERT_TRUE(mm::bs::read_node(c, n, error)) << error;
+      seen.insert("keyframe codec " + std::to_string(n.keyframe_codec));
+    }
+    for (const auto& c : map.faces) {
+      mm::bs::Face f;
+      ASSERT_TRUE(mm::bs::read_face(c, map.header, map.header.node_count, f, error)) << error;
+      seen.insert(std::to_string(f.source_count) + " sources");
+      seen.insert("motion model " + std::to_string(f.motion_model));
+      seen.insert("resampling " + std::to_string(f.resampling));
+      if (f.blocks.empty()) seen.insert("face without blocks");
+      for (const auto& b : f.blocks) {
+        seen.insert("block size " + std::to_string(1 << b.size_log2));
+        if (b.has_quadratic) seen.insert("quadratic");
+        if (f.motion_model == 0 && !b.has_quadratic && (b.linear_x || b.linear_y)) seen.insert("linear");
+        if (std::abs(b.linear_x) == mm::bs::kMaxCoefficient || std::abs(b.quadratic_y) == mm::bs::kMaxCoefficient)
+          seen.insert("largest coefficients");
+      }
+    }
+    for (const auto& fr : map.frames) {
+      if (fr.type != mm::bs::FrameType::face) continue;
+      if (fr.t == 0) seen.insert("t = 0");
+      if (fr.t == 65536) seen.insert("t = 1");
+      if (fr.t2 > 0) seen.insert("t2 > 0");
+    }
+  }
+  std::vector<std::string> want = {"size 1x1", "odd size", "width no block size divides", "keyframe codec 0",
+                                   "keyframe codec 1", "2 sources", "3 sources", "motion model 0", "motion model 1",
+                                   "resampling 0", "resampling 1", "face without blocks", "quadratic", "linear",
+                                   "largest coefficients", "t = 0", "t = 1", "t2 > 0"};
+  for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
+  for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
+}
+
+}  // namespace
