@@ -125,6 +125,15 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       seen.insert("motion model " + std::to_string(f.motion_model));
       seen.insert("resampling " + std::to_string(f.resampling));
       if (f.blocks.empty()) seen.insert("face without blocks");
+      std::uint64_t source0_area = 0;
+      for (const auto& b : f.blocks)
+        if (b.source == 0) {
+          const std::uint64_t size = 1u << b.size_log2;
+          source0_area += std::min<std::uint64_t>(size, map.header.width - b.x) *
+                          std::min<std::uint64_t>(size, map.header.height - b.y);
+        }
+      if (!f.blocks.empty() && source0_area < std::uint64_t(map.header.width) * map.header.height)
+        seen.insert("absent leaves");
       for (const auto& b : f.blocks) {
         seen.insert("block size " + std::to_string(1 << b.size_log2));
         if (b.has_quadratic) seen.insert("quadratic");
@@ -143,7 +152,7 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
   std::vector<std::string> want = {"size 1x1", "odd size", "width no block size divides", "keyframe codec 0",
                                    "keyframe codec 1", "2 sources", "3 sources", "motion model 0", "motion model 1",
                                    "resampling 0", "resampling 1", "face without blocks", "quadratic", "linear",
-                                   "largest coefficients", "t = 0", "t = 1", "t2 > 0"};
+                                   "largest coefficients", "t = 0", "t = 1", "t2 > 0", "absent leaves"};
   for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
   for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
 }
