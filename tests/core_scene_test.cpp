@@ -3,6 +3,7 @@
 // in-between quality against the references.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -197,6 +198,28 @@ TEST(CoreScene, ProjectiveModelKeepsACurvedWalkAtExactReprojectionQuality) {
   EXPECT_GE(qp.codec, qt.codec + 2.0);
   EXPECT_EQ(ea.face.motion_model, 1) << "auto must pick the closer model";
   EXPECT_EQ(ep.stats.priority_violations, 0u);
+}
+
+TEST(CoreScene, SkyAtInfinityAndAntiAliasedRendersStayCloseToExactReprojection) {
+  // The open-ceiling museum: sky (depth +inf) above the walls, on the curved
+  // walk; once point-sampled and once rendered with 3x3 supersampling.
+  for (int supersample : {1, 3}) {
+    const MuseumArc arc =
+        mm::testing::render_museum_arc(mm::scene::PathKind::walk, 60, 20, 8, 320, 180, supersample, true);
+    std::size_t sky = 0;
+    for (float d : arc.frames[0].depth.values) sky += std::isinf(d);
+    ASSERT_GT(sky, 1000u) << "the sky must be in view";
+    mm::enc::ArcSettings settings;
+    settings.motion_model = -1;
+    const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings);
+    const Quality q = in_between_quality(arc, enc, mm::dec::Resampling::bilinear);
+    std::printf(
+        "walk with sky, supersample %d: %zu sky pixels, in-betweens %.2f dB, exact reprojection %.2f dB, "
+        "repeat %.2f dB\n",
+        supersample, sky, q.codec, q.exact, q.repeat);
+    EXPECT_GE(q.codec, q.exact - 1.0);
+    EXPECT_GE(q.codec, q.repeat + 5.0);
+  }
 }
 
 TEST(CoreScene, StillCameraSendsNoBlocksAndDecodesToTheKeyframe) {

@@ -361,3 +361,30 @@ TEST(InputReader, BadTopLevelFields) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(InputReader, AcceptsNerfSyntheticStyle) {
+  // camera_angle_x instead of focal lengths, no w/h (taken from the image),
+  // no cx/cy (the centre), and an image path without its extension.
+  const fs::path dir = test_dir();
+  json doc = valid_doc();
+  for (const char* k : {"fl_x", "fl_y", "cx", "cy", "w", "h"}) doc.erase(k);
+  doc["camera_angle_x"] = 2 * std::atan(0.5);  // fl_x = 0.5 w / 0.5 = w
+  write_fixture(dir, doc);
+  std::string bare = image_name(0);
+  bare = bare.substr(0, bare.rfind('.'));
+  doc["frames"][0]["file_path"] = bare;
+  const fs::path path = dir / "transforms.json";
+  std::ofstream(path) << doc.dump();
+  const mm::input::SequenceInfo seq = mm::input::read_sequence(path);
+  EXPECT_EQ(seq.width, kW);
+  EXPECT_EQ(seq.height, kH);
+  EXPECT_NEAR(seq.frames[0].camera.k.fx, double(kW), 1e-9);
+  EXPECT_NEAR(seq.frames[0].camera.k.fy, double(kW), 1e-9);
+  EXPECT_EQ(seq.frames[0].camera.k.cx, 0.5 * kW);
+  EXPECT_EQ(seq.frames[0].camera.k.cy, 0.5 * kH);
+  EXPECT_EQ(seq.frames[0].image_path, dir / image_name(0));
+}
+
+}  // namespace

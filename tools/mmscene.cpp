@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--grid", grid_text,
                  "Lattice COLSxROWS for --path grid (default: most square for --frames)");
   app.add_option("--threads", threads, "Render threads (0: all cores)")->capture_default_str();
+  bool sky = false;
+  app.add_flag("--sky", sky, "Open the ceiling: sky at infinity (depth +inf in the EXR) above the walls");
   app.add_option("-o,--output", out_dir, "Output directory (created if missing)")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
   mm::scene::SequenceSettings settings;
   settings.path = *kind;
   settings.frames = frames;
-  settings.render = {size->a, size->b, supersample, threads};
+  settings.render = {size->a, size->b, supersample, threads, sky};
   if (*kind == mm::scene::PathKind::grid) {
     if (!grid_text.empty()) {
       const auto g = mm::cli::parse_size(grid_text, 4096);

@@ -1,11 +1,15 @@
 #include "museum.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "textures.h"
 
 namespace mm::scene {
 
-const Museum& museum() {
-  static const Museum scene = [] {
+const Museum& museum(bool open_sky) {
+  static const Museum closed = [] {
     Museum m;
     m.room = {{-4.5, 0.0, -9.0}, {4.5, 3.5, 3.0}, kFloorTiles, kCeiling, kBrickWall, kGalleryWall};
     m.boxes = {
@@ -28,16 +32,34 @@ const Museum& museum() {
     };
     return m;
   }();
-  return scene;
+  static const Museum open = [] {
+    Museum m = closed;
+    m.open_sky = true;
+    return m;
+  }();
+  return open_sky ? open : closed;
+}
+
+glm::dvec3 sky_colour(const glm::dvec3& direction) {
+  const glm::dvec3 d = glm::normalize(direction);
+  const double up = std::max(0.0, d.y);
+  // Bands of cloud by azimuth and elevation, so the sky has detail to track.
+  const double clouds = 0.5 + 0.5 * std::sin(12.0 * std::atan2(d.x, -d.z) + 20.0 * up) * std::sin(31.0 * up);
+  const glm::dvec3 base = glm::dvec3(0.55, 0.7, 0.95) * (1.0 - 0.4 * up);
+  return base + (glm::dvec3(0.95, 0.95, 0.97) - base) * (0.6 * clouds * clouds);
 }
 
 bool trace(const Museum& scene, const Ray& ray, Hit& hit) {
   if (!intersect(scene.room, ray, hit)) return false;
+  // Through the missing ceiling: nothing until infinity, unless an object
+  // (the hanging wire, the columns) is in the way.
+  if (scene.open_sky && hit.face == 1 && hit.material == kCeiling)
+    hit.t = std::numeric_limits<double>::infinity();
   constexpr double t_min = 1e-9;
   for (const Box& b : scene.boxes) intersect(b, ray, t_min, hit);
   for (const Sphere& s : scene.spheres) intersect(s, ray, t_min, hit);
   for (const Cylinder& c : scene.cylinders) intersect(c, ray, t_min, hit);
-  return true;
+  return std::isfinite(hit.t);
 }
 
 }  // namespace mm::scene

@@ -11,15 +11,22 @@ namespace mm::scene {
 
 struct Museum {
   RoomShell room;
+  bool open_sky = false;
   std::vector<Box> boxes;
   std::vector<Sphere> spheres;
   std::vector<Cylinder> cylinders;
 };
 
-const Museum& museum();
+// `open_sky`: the same room without its ceiling, so the sky (at infinity)
+// shows above the walls.
+const Museum& museum(bool open_sky = false);
 
 // Nearest surface along the ray; false only if the ray escapes (it cannot
 // from inside the room, but callers must not rely on that).
 bool trace(const Museum& scene, const Ray& ray, Hit& hit);
+
+// The sky's colour in a direction: depends on the direction only, as a
+// background at infinity must.
+glm::dvec3 sky_colour(const glm::dvec3& direction);
 
 }  // namespace mm::scene

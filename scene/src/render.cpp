@@ -27,7 +27,7 @@ std::uint8_t to_byte(double v) {
 }
 
 void render_rows(const Camera& cam, const RenderSettings& s, int y0, int y1, RenderedFrame& out) {
-  const Museum& scene = museum();
+  const Museum& scene = museum(s.open_sky);
   const glm::dvec3 eye(cam.cam_to_world[3]);
   const int k = s.supersample;
   for (int y = y0; y < y1; ++y) {
@@ -40,14 +40,15 @@ void render_rows(const Camera& cam, const RenderSettings& s, int y0, int y1, Ren
       out.depth.at(x, y) = hit_centre ? float(centre.t) : kSkyDepth;
       glm::dvec3 sum(0);
       if (k == 1) {
-        if (hit_centre) sum = shade(centre);
+        sum = hit_centre ? shade(centre) : sky_colour(ray_direction(cam, x + 0.5, y + 0.5));
       } else {
         for (int j = 0; j < k; ++j) {
           for (int i = 0; i < k; ++i) {
             Hit h;
             h.t = std::numeric_limits<double>::infinity();
             const double u = x + (i + 0.5) / k, v = y + (j + 0.5) / k;
-            if (trace(scene, {eye, ray_direction(cam, u, v)}, h)) sum += shade(h);
+            const glm::dvec3 dir = ray_direction(cam, u, v);
+            sum += trace(scene, {eye, dir}, h) ? shade(h) : sky_colour(dir);
           }
         }
         sum /= double(k * k);

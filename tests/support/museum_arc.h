@@ -24,10 +24,10 @@ struct MuseumArc {
 };
 
 inline MuseumArc render_museum_arc(scene::PathKind path, int path_frames, int first, int spacing, int width,
-                                   int height, int supersample = 1) {
+                                   int height, int supersample = 1, bool sky = false) {
   MuseumArc arc;
   const auto poses = scene::make_camera_path(path, path_frames);
-  scene::RenderSettings rs{width, height, supersample, 0};
+  scene::RenderSettings rs{width, height, supersample, 0, sky};
   for (int i = first; i <= first + spacing; ++i) {
     Camera cam;
     cam.k = scene::default_intrinsics(width, height);

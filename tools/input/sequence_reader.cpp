@@ -4,8 +4,10 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "io/image_io.h"
 
@@ -85,7 +87,11 @@ fs::path file_field(const json& frame, const std::string& key, const fs::path& b
   if (!v.is_string() || v.get<std::string>().empty())
     ctx.fail("field " + quoted(key) + " is not a non-empty string");
   const fs::path p = v.get<std::string>();
-  const fs::path resolved = p.is_absolute() ? p : base / p;
+  fs::path resolved = p.is_absolute() ? p : base / p;
+  // NeRF-synthetic style files name images without their extension.
+  if (!fs::is_regular_file(resolved) && !resolved.has_extension() &&
+      fs::is_regular_file(fs::path(resolved.string() + ".png")))
+    resolved += ".png";
   // Checked here so a bad sequence fails before any frame is encoded.
   if (!fs::is_regular_file(resolved)) ctx.fail("file not found: " + resolved.string() + " (" + key + ")");
   return resolved;
@@ -186,10 +192,24 @@ SequenceInfo read_sequence(const fs::path& transforms_json) {
     const json& frame = frames.at(i);
     if (!frame.is_object()) ctx.fail("not a JSON object");
     const auto field = [&](const std::string& key) { return camera_field(frame, ctx, root, root_ctx, key); };
+    const auto has = [&](const std::string& key) { return frame.contains(key) || root.contains(key); };
 
-    const Field w = field("w"), h = field("h");
-    const int width = integer(w.value, "w", w.ctx, 1);
-    const int height = integer(h.value, "h", h.ctx, 1);
+    FrameInfo info;
+    info.image_path = file_field(frame, "file_path", base, ctx);
+    info.depth_path = file_field(frame, "depth_file_path", base, ctx);
+    int width = 0, height = 0;
+    if (has("w") || has("h")) {
+      const Field w = field("w"), h = field("h");
+      width = integer(w.value, "w", w.ctx, 1);
+      height = integer(h.value, "h", h.ctx, 1);
+    } else {
+      // NeRF-synthetic files omit the size: it is the colour image's.
+      try {
+        std::tie(width, height) = io::image_size(info.image_path);
+      } catch (const io::ImageError& e) {
+        ctx.fail(e.what());
+      }
+    }
     if (i == 0) {
       seq.width = width;
       seq.height = height;
@@ -199,16 +219,31 @@ SequenceInfo read_sequence(const fs::path& transforms_json) {
                size_string(seq.width, seq.height));
     }
 
-    FrameInfo info;
-    const Field fx = field("fl_x"), fy = field("fl_y"), cx = field("cx"), cy = field("cy");
-    info.camera.k.fx = positive_number(fx.value, "fl_x", fx.ctx);
-    info.camera.k.fy = positive_number(fy.value, "fl_y", fy.ctx);
-    info.camera.k.cx = finite_number(cx.value, "cx", cx.ctx);
-    info.camera.k.cy = finite_number(cy.value, "cy", cy.ctx);
+    if (!has("fl_x") && has("camera_angle_x")) {
+      // NeRF-synthetic / instant-ngp: horizontal field of view in radians,
+      // square pixels, principal point at the centre unless given.
+      const Field ax = field("camera_angle_x");
+      const double angle = positive_number(ax.value, "camera_angle_x", ax.ctx);
+      if (angle >= std::numbers::pi) ax.ctx.fail("field \"camera_angle_x\" must be below pi radians");
+      info.camera.k.fx = 0.5 * width / std::tan(0.5 * angle);
+      if (has("camera_angle_y")) {
+        const Field ay = field("camera_angle_y");
+        const double a = positive_number(ay.value, "camera_angle_y", ay.ctx);
+        if (a >= std::numbers::pi) ay.ctx.fail("field \"camera_angle_y\" must be below pi radians");
+        info.camera.k.fy = 0.5 * height / std::tan(0.5 * a);
+      } else {
+        info.camera.k.fy = info.camera.k.fx;
+      }
+    } else {
+      const Field fx = field("fl_x");
+      info.camera.k.fx = positive_number(fx.value, "fl_x", fx.ctx);
+      info.camera.k.fy =
+          has("fl_y") ? positive_number(field("fl_y").value, "fl_y", field("fl_y").ctx) : info.camera.k.fx;
+    }
+    info.camera.k.cx = has("cx") ? finite_number(field("cx").value, "cx", field("cx").ctx) : 0.5 * width;
+    info.camera.k.cy = has("cy") ? finite_number(field("cy").value, "cy", field("cy").ctx) : 0.5 * height;
     info.camera.cam_to_world = parse_pose(frame, ctx);
     parse_lattice_index(frame, ctx, info);
-    info.image_path = file_field(frame, "file_path", base, ctx);
-    info.depth_path = file_field(frame, "depth_file_path", base, ctx);
     seq.frames.push_back(std::move(info));
   }
   return seq;

@@ -61,6 +61,11 @@ void write_image(const fs::path& path, const ImageSpec& spec, TypeDesc type, con
 
 }  // namespace
 
+std::pair<int, int> image_size(const fs::path& path) {
+  auto in = open_input(path);
+  return {in->spec().width, in->spec().height};
+}
+
 RgbImage read_rgb8(const fs::path& path) {
   auto in = open_input(path);
   const ImageSpec& spec = in->spec();

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mm/image.h"
@@ -16,6 +17,9 @@ class ImageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// Width and height from the file's header, without decoding it.
+std::pair<int, int> image_size(const std::filesystem::path& path);
 
 // Any image OpenImageIO reads, as 8-bit RGB: grey is expanded, alpha dropped,
 // other bit depths converted by OpenImageIO's rules (rounding to nearest).

@@ -69,7 +69,8 @@ void write_sequence(const fs::path& dir, const SequenceSettings& s, const Progre
        {{"generator", "mmscene"},
         {"scene", "museum"},
         {"path", path_kind_name(s.path)},
-        {"supersample", s.render.supersample}}},
+        {"supersample", s.render.supersample},
+        {"sky", s.render.open_sky}}},
       {"frames", std::move(frames)},
   };
   if (s.path == PathKind::grid) doc["mm_scene"]["lattice"] = {s.lattice.cols, s.lattice.rows};

@@ -11,8 +11,9 @@ namespace mm::scene {
 struct RenderSettings {
   int width = 640;
   int height = 360;
-  int supersample = 1;  // K: K x K colour samples per pixel; depth is always at the centre
-  int threads = 0;      // 0: one per hardware thread
+  int supersample = 1;    // K: K x K colour samples per pixel; depth is always at the centre
+  int threads = 0;        // 0: one per hardware thread
+  bool open_sky = false;  // no ceiling: sky at infinity (depth +inf) above the walls
 };
 
 struct RenderedFrame {
