@@ -36,3 +36,6 @@ set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
 mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_cli_common
   LABELS conformance)
 target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
+
+mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_decoder mm_scene LABELS stress)
+target_include_directories(stress_test PRIVATE support)

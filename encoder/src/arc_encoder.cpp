@@ -71,7 +71,7 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
     double projective_error = 0;
   };
   std::vector<Candidate> candidates;
-  double max_disparity = 0;
+  std::vector<double> disparities;
   for (int src = 0; src < 2; ++src) {
     const PixelTracks& tracks = src == 0 ? ta : tb;
     std::vector<QuadBlock> blocks = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2);
@@ -83,14 +83,14 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
       if (frames > 0 && !lands_in_some_frame(qb, frames, tracks.width, tracks.height)) continue;
       const Trajectory fit =
           fit_trajectory(s, qb.mean, settings.allow_quadratic, settings.quadratic_tolerance_px);
-      max_disparity = std::max(max_disparity, qb.disparity);
+      disparities.push_back(qb.disparity);
       candidates.push_back({std::move(qb), src, fit, 0});
     }
   }
 
   // The projective model: every frame's camera seen from each source, in
   // fixed point, and how close it puts each block.
-  const double unit = max_disparity > 0 ? max_disparity / 65535.0 : 1.0;
+  const double unit = parallax_unit(std::move(disparities));
   bool projective_ok = settings.motion_model != 0;
   std::vector<std::array<ProjectiveReal, 2>> real(static_cast<std::size_t>(frames));
   std::vector<std::vector<bs::ProjectiveParams>> fixed(std::size_t(frames),

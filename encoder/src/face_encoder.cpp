@@ -27,13 +27,13 @@ FaceEncoding encode_projective_face(std::span<const SourceView> sources, const s
   for (const FaceTarget& t : targets) cameras.push_back(t.camera);
   for (const SourceView& s : sources) cameras.push_back(s.camera);
   std::vector<std::vector<QuadBlock>> blocks(n);
-  double max_disparity = 0;
+  std::vector<double> disparities;
   for (std::size_t s = 0; s < n; ++s) {
     const PixelTracks tracks = track_pixels(sources[s], cameras);
     blocks[s] = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2);
-    for (const QuadBlock& b : blocks[s]) max_disparity = std::max(max_disparity, b.disparity);
+    for (const QuadBlock& b : blocks[s]) disparities.push_back(b.disparity);
   }
-  const double unit = max_disparity > 0 ? max_disparity / 65535.0 : 1.0;
+  const double unit = parallax_unit(std::move(disparities));
 
   enc.projective.assign(targets.size(), std::vector<bs::ProjectiveParams>(n));
   for (std::size_t k = 0; k < targets.size(); ++k)

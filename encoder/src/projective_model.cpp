@@ -1,5 +1,6 @@
 #include "projective_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mm::enc {
@@ -40,6 +41,15 @@ bool quantise_projective(const ProjectiveReal& p, double unit, bs::ProjectivePar
     out.e[r] = std::int64_t(v);
   }
   return true;
+}
+
+double parallax_unit(std::vector<double> disparities) {
+  if (disparities.empty()) return 1.0;
+  std::sort(disparities.begin(), disparities.end());
+  const double max = disparities.back();
+  const double p999 = disparities[std::size_t(0.999 * double(disparities.size() - 1))];
+  const double top = p999 > 0 ? std::min(max, 2.0 * p999) : max;
+  return top > 0 ? top / 65535.0 : 1.0;
 }
 
 bool projective_displacement_real(const ProjectiveReal& p, double u, double v, double d, glm::dvec2& out) {

@@ -3,6 +3,8 @@
 // their fixed-point form (bitstream/fixed_point.h, spec.md 5.1.2).
 #pragma once
 
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "mm/bitstream/fixed_point.h"
@@ -22,6 +24,11 @@ ProjectiveReal projective_between(const Camera& source, const Camera& target);
 // `unit`: the disparity one parallax step stands for. False if a value falls
 // outside the syntax's bounds.
 bool quantise_projective(const ProjectiveReal& p, double unit, bs::ProjectiveParams& out);
+
+// The disparity one parallax step stands for, given the blocks' disparities:
+// robust to a few extreme blocks (a pixel a millimetre from the lens), which
+// saturate at the top step instead of coarsening every other block's parallax.
+double parallax_unit(std::vector<double> disparities);
 
 // The real-valued displacement of an anchor at (u, v) px with disparity d;
 // false behind the camera.

@@ -1,0 +1,352 @@
+// Numerical stress (ctest -L stress): depths at the edges of float, points
+// behind the camera, extreme fields of view, offsets across the whole frame,
+// t out of range, a 10,001-frame sequence and an 8192x8192 frame. Each test
+// asserts a bound, not only that nothing crashed.
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <numbers>
+
+#include "mm/bitstream/stream.h"
+#include "mm/enc/arc_encoder.h"
+#include "mm/enc/keyframe_encoder.h"
+#include "mm/enc/metrics.h"
+#include "mm/enc/reference.h"
+#include "mm/enc/sequence_encoder.h"
+#include "mmdec/mmdec.h"
+#include "museum_arc.h"
+#include "synthesize.h"
+
+// Heap accounting for the memory test: every operator new in this binary is
+// counted (the decoder's buffers are all std::vector; dav1d and zstd use
+// malloc for small contexts only).
+std::atomic<std::size_t> g_heap_bytes{0}, g_heap_peak{0};
+
+void* counted_alloc(std::size_t n) {
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  const std::size_t now = g_heap_bytes += malloc_usable_size(p);
+  std::size_t peak = g_heap_peak.load();
+  while (now > peak && !g_heap_peak.compare_exchange_weak(peak, now)) {
+  }
+  return p;
+}
+
+void counted_free(void* p) {
+  if (!p) return;
+  g_heap_bytes -= malloc_usable_size(p);
+  std::free(p);
+}
+
+void* operator new(std::size_t n) {
+  return counted_alloc(n);
+}
+void* operator new[](std::size_t n) {
+  return counted_alloc(n);
+}
+void operator delete(void* p) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+
+namespace {
+
+using mm::testing::MuseumArc;
+
+struct Quality {
+  double codec = 0, exact = 0, repeat = 0;
+};
+
+Quality quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
+                const std::vector<std::uint8_t>* mask = nullptr) {
+  mm::enc::PsnrAccumulator codec, exact, repeat;
+  const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
+  const int spacing = int(arc.frames.size()) - 1;
+  mm::dec::SynthesisScratch scratch;
+  mm::dec::SynthesisOptions options;
+  options.resampling = mm::dec::Resampling::bilinear;
+  for (int k = 1; k < spacing; ++k) {
+    const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
+    const std::uint32_t t = enc.t[std::size_t(k - 1)];
+    const auto* exact_params = enc.face.motion_model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr;
+    mm::RgbImage out;
+    mm::dec::synthesize(enc.face, sources, mm::dec::face_params(enc.face, t, exact_params), options, scratch,
+                        out);
+    codec.add(mm::enc::psnr(out, truth, mask));
+    exact.add(mm::enc::psnr(
+        mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth, mask));
+    repeat.add(mm::enc::psnr(2 * k <= spacing ? *sources[0] : *sources[1], truth, mask));
+  }
+  return {codec.total().rgb, exact.total().rgb, repeat.total().rgb};
+}
+
+mm::enc::ArcSettings automatic() {
+  mm::enc::ArcSettings s;
+  s.motion_model = -1;
+  return s;
+}
+
+// An arc between two cameras of our own, with `frames` evenly placed between.
+MuseumArc custom_arc(const mm::Camera& a, const mm::Camera& b, int frames, int width, int height) {
+  MuseumArc arc;
+  for (int i = 0; i <= frames; ++i) {
+    const double s = double(i) / frames;
+    mm::Camera c = a;
+    c.cam_to_world[3] = a.cam_to_world[3] + (b.cam_to_world[3] - a.cam_to_world[3]) * s;
+    arc.cameras.push_back(c);
+    arc.frames.push_back(mm::scene::render_museum(c, {width, height, 1, 0}));
+  }
+  return arc;
+}
+
+mm::Camera camera_at(glm::dvec3 eye, double hfov_degrees, int width, int height) {
+  mm::Camera c;
+  c.k.fx = c.k.fy = 0.5 * width / std::tan(hfov_degrees * std::numbers::pi / 360.0);
+  c.k.cx = 0.5 * width;
+  c.k.cy = 0.5 * height;
+  c.cam_to_world[3] = glm::dvec4(eye, 1.0);
+  return c;
+}
+
+TEST(Stress, DepthAtTheEdgesOfFloatStaysLocal) {
+  const MuseumArc clean = mm::testing::render_museum_arc(mm::scene::PathKind::walk, 60, 8, 8, 320, 180);
+  MuseumArc damaged = clean;
+  // A speck a micrometre from the lens, a patch at 1e9 m, sky marked as inf
+  // and as Blender's 1e10: every kind of extreme depth in one keyframe.
+  mm::DepthImage& d = damaged.frames[0].depth;
+  std::vector<std::uint8_t> mask(std::size_t(320 * 180), 1);
+  auto patch = [&](int x0, int y0, float value) {
+    for (int y = y0; y < y0 + 4; ++y)
+      for (int x = x0; x < x0 + 4; ++x) d.at(x, y) = value;
+    for (int y = std::max(0, y0 - 40); y < std::min(180, y0 + 44); ++y)
+      for (int x = std::max(0, x0 - 40); x < std::min(320, x0 + 44); ++x) mask[std::size_t(y * 320 + x)] = 0;
+  };
+  patch(60, 60, 1e-6f);
+  patch(200, 40, 1e9f);
+  patch(250, 120, std::numeric_limits<float>::infinity());
+  patch(100, 140, 1e10f);
+  const Quality q_clean =
+      quality(clean, mm::enc::encode_arc(clean.a(), clean.b(), clean.inbetween(), automatic()), &mask);
+  const auto enc = mm::enc::encode_arc(damaged.a(), damaged.b(), damaged.inbetween(), automatic());
+  const Quality q = quality(damaged, enc, &mask);
+  std::printf("extreme depths: away from the patches %.2f dB (clean %.2f dB), motion model %d\n", q.codec,
+              q_clean.codec, enc.face.motion_model);
+  EXPECT_GE(q.codec, q_clean.codec - 0.5) << "a few extreme pixels must not degrade the rest of the frame";
+}
+
+TEST(Stress, PointsBehindTheDestinationCamera) {
+  // Walk 4.5 m forward: the pedestals and spheres pass behind the camera.
+  const mm::Camera a = camera_at({-0.3, 1.3, 1.5}, 60, 320, 180);
+  const mm::Camera b = camera_at({-0.3, 1.3, -3.0}, 60, 320, 180);
+  const MuseumArc arc = custom_arc(a, b, 6, 320, 180);
+  const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), automatic());
+  const Quality q = quality(arc, enc);
+  std::printf("passing objects: in-betweens %.2f dB, exact reprojection %.2f dB, repeat %.2f dB\n", q.codec,
+              q.exact, q.repeat);
+  EXPECT_TRUE(std::isfinite(q.codec));
+  EXPECT_GE(q.codec, q.exact - 1.5);
+  EXPECT_GE(q.codec, q.repeat + 1.0);
+}
+
+TEST(Stress, ExtremeFieldsOfView) {
+  for (double fov : {1.0, 170.0}) {
+    // A sideways move of about 10 px at the back wall.
+    const double step = fov < 10 ? 0.002 : 0.3;
+    const mm::Camera a = camera_at({0.2, 1.4, 1.5}, fov, 320, 180);
+    const mm::Camera b = camera_at({0.2 + step, 1.45, 1.5}, fov, 320, 180);
+    const MuseumArc arc = custom_arc(a, b, 4, 320, 180);
+    const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), automatic());
+    const Quality q = quality(arc, enc);
+    std::printf("fov %.0f degrees: in-betweens %.2f dB, exact %.2f dB, repeat %.2f dB, %zu blocks\n", fov,
+                q.codec, q.exact, q.repeat, enc.face.blocks.size());
+    EXPECT_GE(q.codec, q.exact - 1.0) << fov;
+    EXPECT_GE(q.codec, q.repeat + 3.0) << fov;
+  }
+}
+
+TEST(Stress, ObjectsCrossingTheWholeFrame) {
+  // Keys 2.4 m apart sideways: near objects move by more than the frame width.
+  const mm::Camera a = camera_at({-1.2, 1.5, 0.0}, 60, 320, 180);
+  const mm::Camera b = camera_at({1.2, 1.5, 0.0}, 60, 320, 180);
+  const MuseumArc arc = custom_arc(a, b, 8, 320, 180);
+  const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), automatic());
+  std::int64_t largest = 0;
+  for (const auto& blk : enc.face.blocks) largest = std::max<std::int64_t>(largest, std::abs(blk.linear_x));
+  const Quality q = quality(arc, enc);
+  std::printf("crossing the frame: in-betweens %.2f dB, exact %.2f dB, repeat %.2f dB\n", q.codec, q.exact,
+              q.repeat);
+  EXPECT_GE(q.codec, q.exact - 1.0);
+  EXPECT_GE(q.codec, q.repeat + 3.0);
+}
+
+std::vector<std::uint8_t> tiny_stream_with_t(std::uint32_t t) {
+  mm::bs::SequenceHeader h;
+  h.width = h.height = 4;
+  h.frame_count = 2;
+  h.node_count = 2;
+  h.face_count = 1;
+  mm::bs::StreamWriter w(h);
+  mm::RgbImage img(4, 4);
+  for (std::uint32_t i = 0; i < 2; ++i) {
+    mm::bs::Node n;
+    n.node_id = i;
+    const auto coded = mm::enc::encode_keyframe(img, {});
+    n.keyframe_codec = coded.codec;
+    n.payload = coded.payload;
+    w.node(n);
+  }
+  mm::bs::Face f;
+  f.max_block_log2 = 2;
+  f.node_ids = {0, 1, 0};
+  w.face(f);
+  w.frame(mm::bs::node_frame(0, 0));
+  w.frame(mm::bs::face_frame(1, 0, t));
+  return w.finish();
+}
+
+TEST(Stress, TOutsideZeroToOneIsRejected) {
+  // spec.md: t is in [0, 65536]; extrapolation is refused, not clamped.
+  for (std::uint32_t t : {65536u, 65537u, 0xFFFFFFFFu}) {
+    const auto bytes = tiny_stream_with_t(t);
+    MmdecSettings s;
+    mmdec_default_settings(&s);
+    MmdecContext* c = nullptr;
+    const int r = mmdec_open(&c, bytes.data(), bytes.size(), &s);
+    if (t <= 65536) {
+      EXPECT_EQ(r, 0) << mmdec_last_error(c);
+      MmdecPicture p;
+      EXPECT_LT(mmdec_synthesize(c, 0, 65537, &p), 0);
+      EXPECT_NE(std::string(mmdec_last_error(c)).find("exceeds 65536"), std::string::npos);
+    } else {
+      EXPECT_LT(r, 0);
+      EXPECT_NE(std::string(mmdec_last_error(c)).find("exceeds 65536"), std::string::npos)
+          << mmdec_last_error(c);
+    }
+    mmdec_close(&c);
+  }
+}
+
+TEST(Stress, Frame10000DecodesAsFrame10) {
+  // A slow sway whose camera repeats every 9990 frames; keyframes every 9.
+  // Frame 10,000 has frame 10's camera and keyframes, so any drift (in t, in
+  // indices, in caches) would show as a difference.
+  constexpr int kFrames = 10009, kW = 32, kH = 24;  // frame 10,000 is followed by 8 more
+  auto camera = [](std::size_t i) {
+    const double s = double(i % 9990) / 9990.0;
+    mm::Camera c = camera_at({0.5 * std::sin(2 * std::numbers::pi * s), 1.5, 1.5}, 60, kW, kH);
+    return c;
+  };
+  mm::enc::FrameSource src;
+  src.frame_count = kFrames;
+  src.width = kW;
+  src.height = kH;
+  src.camera = camera;
+  src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
+    auto f = mm::scene::render_museum(camera(i), {kW, kH, 1, 1});
+    c = std::move(f.color);
+    d = std::move(f.depth);
+  };
+  mm::enc::SequenceSettings settings;
+  settings.keyint = 9;
+  settings.keyframe.zstd_level = 3;
+  mm::enc::SequenceStats stats;
+  const auto bytes = mm::enc::encode_sequence(src, settings, stats);
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
+  auto decode = [&](std::uint32_t i) {
+    MmdecPicture p;
+    EXPECT_EQ(mmdec_decode_frame(c, i, &p), 0) << mmdec_last_error(c);
+    std::vector<std::uint8_t> v(p.data, p.data + std::size_t(p.height) * std::size_t(p.stride));
+    mmdec_picture_unref(&p);
+    return v;
+  };
+  const auto f10 = decode(10), f10000 = decode(10000);
+  mmdec_close(&c);
+  std::printf("%d frames, %zu keyframes, %zu bytes\n", kFrames, stats.keyframes, bytes.size());
+  EXPECT_EQ(f10, f10000);
+}
+
+TEST(Stress, An8192x8192FrameDecodesWithinTheStatedMemory) {
+  constexpr int kSize = 8192;
+  mm::RgbImage a(kSize, kSize), b(kSize, kSize);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      std::uint8_t* p = a.at(x, y);
+      p[0] = std::uint8_t(x >> 5);
+      p[1] = std::uint8_t(y >> 5);
+      p[2] = std::uint8_t((x ^ y) >> 6);
+      std::copy_n(p, 3, b.at(x, y));
+    }
+  mm::bs::SequenceHeader h;
+  h.width = h.height = kSize;
+  h.frame_count = 3;
+  h.node_count = 2;
+  h.face_count = 1;
+  mm::bs::StreamWriter w(h);
+  mm::enc::KeyframeSettings ks;
+  ks.zstd_level = 1;
+  for (std::uint32_t i = 0; i < 2; ++i) {
+    mm::bs::Node n;
+    n.node_id = i;
+    n.frame_index = i * 2;
+    const auto coded = mm::enc::encode_keyframe(i ? b : a, ks);
+    n.keyframe_codec = coded.codec;
+    n.payload = coded.payload;
+    w.node(n);
+  }
+  a = b = mm::RgbImage();
+  // 256-pixel blocks of both sources, further apart the further right.
+  mm::bs::Face f;
+  f.max_block_log2 = 8;
+  f.node_ids = {0, 1, 0};
+  for (std::uint8_t s = 0; s < 2; ++s)
+    for (int y = 0; y < kSize; y += 256)
+      for (int x = 0; x < kSize; x += 256) {
+        mm::bs::Block blk;
+        blk.x = std::uint16_t(x);
+        blk.y = std::uint16_t(y);
+        blk.size_log2 = 8;
+        blk.source = s;
+        blk.linear_x = (x / 256) * 32;  // both sources spread apart: cracks to fill
+        blk.disparity = std::uint16_t(1000 + y / 8);
+        f.blocks.push_back(blk);
+      }
+  w.face(f);
+  w.frame(mm::bs::node_frame(0, 0));
+  w.frame(mm::bs::face_frame(1, 0, 32768));
+  w.frame(mm::bs::node_frame(2, 1));
+  const auto bytes = w.finish();
+
+  const std::size_t before = g_heap_bytes.load();
+  g_heap_peak = before;
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
+  MmdecPicture p;
+  ASSERT_EQ(mmdec_decode_frame(c, 1, &p), 0) << mmdec_last_error(c);
+  EXPECT_EQ(p.width, std::uint32_t(kSize));
+  mmdec_picture_unref(&p);
+  mmdec_close(&c);
+  const double grown_bytes_per_pixel = double(g_heap_peak.load() - before) / (double(kSize) * kSize);
+  std::printf("8192x8192 in-between: the decoder's heap peaked at %.1f bytes per pixel (%zu-byte stream)\n",
+              grown_bytes_per_pixel, bytes.size());
+  // spec.md states the decoder needs at most 64 bytes per pixel.
+  EXPECT_LE(grown_bytes_per_pixel, 64.0);
+}
+
+}  // namespace
