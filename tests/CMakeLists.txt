@@ -39,3 +39,43 @@ target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJEC
 
 mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_decoder mm_scene LABELS stress)
 target_include_directories(stress_test PRIVATE support)
+
+# Fuzz targets (tests/fuzz/, in the manner of dav1d's tests/libfuzzer): each
+# is a LLVMFuzzerTestOneInput. Every build links them with a replay driver
+# and runs them (ctest -L fuzz) over the conformance streams and the crash
+# inputs kept in tests/fuzz/regressions/<target>/. With MM_FUZZ (clang only;
+# scripts/fuzz configures build-fuzz/ so, with the libraries instrumented
+# too) they are also built as libFuzzer programs.
+option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
+  fuzz_stream_scan fuzz_keyframe)
+foreach(t IN LISTS MM_FUZZ_TARGETS)
+  add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
+  target_link_libraries(${t}_replay PRIVATE mm_decoder mm_bitstream)
+  mm_project_warnings(${t}_replay)
+  add_test(NAME fuzz_replay_${t} COMMAND ${t}_replay ${PROJECT_SOURCE_DIR}/conformance/streams
+    ${PROJECT_SOURCE_DIR}/conformance/invalid ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
+  set_tests_properties(fuzz_replay_${t} PROPERTIES LABELS fuzz TIMEOUT 600)
+endforeach()
+# Writes the seeds of fuzz_keyframe and fuzz_block_list (scripts/fuzz).
+add_executable(fuzz_make_seeds fuzz/make_seeds.cpp)
+target_link_libraries(fuzz_make_seeds PRIVATE mm_bitstream)
+mm_project_warnings(fuzz_make_seeds)
+
+if(MM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MM_FUZZ needs clang (libFuzzer); see scripts/fuzz")
+  endif()
+  foreach(t IN LISTS MM_FUZZ_TARGETS)
+    add_executable(${t} fuzz/${t}.cpp)
+    target_link_libraries(${t} PRIVATE mm_decoder mm_bitstream)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+    mm_project_warnings(${t})
+  endforeach()
+  add_custom_target(fuzz_targets DEPENDS ${MM_FUZZ_TARGETS} fuzz_make_seeds)
+endif()
+
+add_test(NAME second_decoder_matches_conformance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/second_decoder_test.sh
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(second_decoder_matches_conformance PROPERTIES LABELS "conformance" TIMEOUT 600)

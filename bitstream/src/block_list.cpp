@@ -97,6 +97,17 @@ struct Decoder {
 
   bool value_ok(std::int64_t v) { return v >= -kMaxCoefficient && v <= kMaxCoefficient; }
 
+  // A residual too large for any field ends the list before the prediction
+  // sum could overflow (fields span at most 2^21, so residuals 2^22).
+  std::int64_t residual(ByteReader& r) {
+    const std::int64_t v = r.se();
+    if (v < -(std::int64_t(1) << 22) || v > (std::int64_t(1) << 22)) {
+      ok = false;
+      return 0;
+    }
+    return v;
+  }
+
   void leaf(std::uint32_t x, std::uint32_t y, int log2) {
     if (out.size() >= limit) {
       ok = false;
@@ -107,19 +118,20 @@ struct Decoder {
     b.y = std::uint16_t(y);
     b.size_log2 = std::uint8_t(log2);
     b.source = source;
-    const std::int64_t d = pred.disparity + disparity.se();
+    const std::int64_t d = pred.disparity + residual(disparity);
     if (d < 0 || d > 0xFFFF) ok = false;
     b.disparity = std::uint16_t(d);
     pred.disparity = d;
     if (motion_model == 1) {
-      const std::int64_t par = pred.parallax + parallax.se();
+      const std::int64_t par = pred.parallax + residual(parallax);
       if (par < 0 || par > 0xFFFF) ok = false;
       b.parallax = std::uint16_t(par);
       pred.parallax = par;
       out.push_back(b);
       return;
     }
-    const std::int64_t lx = pred.lx + linear.se(), ly = pred.ly + linear.se();
+    const std::int64_t lx = pred.lx + residual(linear);
+    const std::int64_t ly = pred.ly + residual(linear);
     if (!value_ok(lx) || !value_ok(ly)) ok = false;
     b.linear_x = std::int32_t(lx);
     b.linear_y = std::int32_t(ly);
@@ -127,7 +139,8 @@ struct Decoder {
     pred.ly = ly;
     b.has_quadratic = quadratic_flags.bit();
     if (b.has_quadratic) {
-      const std::int64_t qx = pred.qx + quadratic.se(), qy = pred.qy + quadratic.se();
+      const std::int64_t qx = pred.qx + residual(quadratic);
+      const std::int64_t qy = pred.qy + residual(quadratic);
       if (!value_ok(qx) || !value_ok(qy)) ok = false;
       b.quadratic_x = std::int32_t(qx);
       b.quadratic_y = std::int32_t(qy);
@@ -260,7 +273,7 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
     for (std::uint32_t y = 0; y < height && dec.ok; y += root)
       for (std::uint32_t x = 0; x < width && dec.ok; x += root) dec.node(x, y, face.max_block_log2);
     if (!dec.ok || !dec.structure.ok() || !dec.quadratic_flags.ok() || !dec.disparity.ok() ||
-        !dec.linear.ok() || !dec.quadratic.ok())
+        !dec.linear.ok() || !dec.quadratic.ok() || !dec.parallax.ok())
       return error = "block list of source " + std::to_string(s) + " is malformed or out of range", false;
     // Carry the readers' positions on to the next source; bit streams
     // restart on a byte boundary.
@@ -278,7 +291,7 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
     parallax = dec.parallax;
   }
   if (stream_size[kStructure] || stream_size[kQuadraticFlags] || disparity.remaining() ||
-      linear.remaining() || quadratic.remaining())
+      linear.remaining() || quadratic.remaining() || parallax.remaining())
     return error = "block list has data after its last block", false;
   if (face.blocks.size() != block_count)
     return error = "block list holds " + std::to_string(face.blocks.size()) + " blocks, header says " +

@@ -20,6 +20,9 @@ bool read_projective(ByteReader& r, ProjectiveParams& p) {
   return r.ok() && projective_params_valid(p);
 }
 
+// The smallest FRAM chunk: 12 bytes of framing and a 21-byte payload.
+constexpr std::uint64_t kMinFrameChunk = 33;
+
 bool type_is(const ChunkRef& c, const char* t) {
   return std::memcmp(c.type.data(), t, 4) == 0;
 }
@@ -216,6 +219,12 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       ByteReader hr(c.payload, c.size);
       if (!read_header_fields(hr, map.header, error)) return false;
       have_header = true;
+      // Every frame needs a FRAM chunk of at least kMinFrameChunk bytes: a
+      // count the stream cannot hold is rejected before it sizes a table.
+      if (std::uint64_t(map.header.frame_count) * kMinFrameChunk > size)
+        return error = "stream is truncated or SEQH is wrong: " + std::to_string(map.header.frame_count) +
+                       " frames cannot fit in " + std::to_string(size) + " bytes",
+               false;
       map.nodes.resize(map.header.node_count);
       map.faces.resize(map.header.face_count);
       map.frames.resize(map.header.frame_count);

@@ -61,6 +61,8 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   if (std::uint64_t(t) + t2 > bs::kTOne) return error = "t + t2 exceeds 65536", false;
   const bs::Face* f = face(face_id, error);
   if (!f) return false;
+  if (f->source_count == 2 && t2 != 0)
+    return error = bs::describe(map_.faces[face_id], face_id) + ": t2 must be 0 for a two-source face", false;
   const RgbImage* sources[3] = {nullptr, nullptr, nullptr};
   for (int s = 0; s < f->source_count; ++s) {
     // Decoding a node may evict another from the cache, so fetch them all

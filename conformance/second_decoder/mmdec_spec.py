@@ -1,0 +1,327 @@
+# A second, independent decoder written from spec.md alone (validation only: the
+# conformance runner checks it reproduces every stream's MD5s). Needs ffmpeg for AV1
+# keyframes and libzstd. Usage: python3 mmdec_spec.py STREAM.mmv [FACE T]
+import ctypes, hashlib, struct, sys
+Z = ctypes.CDLL("libzstd.so.1")
+Z.ZSTD_getFrameContentSize.restype = ctypes.c_ulonglong
+Z.ZSTD_findFrameCompressedSize.restype = ctypes.c_size_t
+Z.ZSTD_decompress.restype = ctypes.c_size_t
+Z.ZSTD_isError.restype = ctypes.c_uint
+def unzstd(b, n):
+    if Z.ZSTD_findFrameCompressedSize(b, len(b)) != len(b): raise Exception("not one frame")
+    if Z.ZSTD_getFrameContentSize(b, len(b)) != n: raise Exception("fcs")
+    out = ctypes.create_string_buffer(max(n,1))
+    r = Z.ZSTD_decompress(out, n, b, len(b))
+    if Z.ZSTD_isError(r) or r != n: raise Exception("corrupt")
+    return out.raw[:n]
+def crc32(b):
+    c = 0xFFFFFFFF
+    for x in b:
+        c ^= x
+        for _ in range(8): c = (0xEDB88320 ^ (c >> 1)) if c & 1 else c >> 1
+    return c ^ 0xFFFFFFFF
+class R:
+    def __init__(s, b): s.b=b; s.p=0
+    def take(s,n):
+        if len(s.b)-s.p < n: raise Exception("overrun")
+        v=s.b[s.p:s.p+n]; s.p+=n; return v
+    def u8(s): return s.take(1)[0]
+    def u32(s): return struct.unpack("<I", s.take(4))[0]
+    def s32(s): return struct.unpack("<i", s.take(4))[0]
+    def u64(s): return struct.unpack("<Q", s.take(8))[0]
+    def leb(s):
+        v=0
+        for i in range(10):
+            b=s.u8()
+            if i==9 and b>1: raise Exception("leb")
+            v |= (b&0x7f) << (7*i)
+            if not b&0x80: return v
+    def se(s):
+        u=s.leb(); return (u>>1) if not u&1 else -((u+1)>>1)
+    def left(s): return len(s.b)-s.p
+class Bits:
+    def __init__(s,b): s.b=b; s.p=0
+    def bit(s):
+        if s.p >= len(s.b)*8: raise Exception("bit overrun")
+        v=(s.b[s.p//8] >> (7-s.p%8)) & 1; s.p+=1; return v
+    def align(s): s.p = (s.p+7)//8*8
+
+def read_proj(r):
+    m=[struct.unpack("<q", r.take(8))[0] for _ in range(9)]
+    e=[struct.unpack("<q", r.take(8))[0] for _ in range(3)]
+    for i in range(9): assert abs(m[i]) <= (2**44 if i%3==2 else 2**34)
+    for v in e: assert abs(v) <= 2**40
+    return (m,e)
+def scan(d):
+    assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8]==1 and d[10]==0 and d[11]==0
+    pos=12; hdr=None; nodes={}; faces={}; frames={}; recs=[]; idx=None; end=None
+    while pos < len(d):
+        assert len(d)-pos >= 12
+        size=struct.unpack("<I", d[pos:pos+4])[0]; typ=d[pos+4:pos+8]
+        assert size <= 1<<30 and len(d)-pos-8 >= size+4
+        pay=d[pos+8:pos+8+size]; crc=struct.unpack("<I", d[pos+8+size:pos+12+size])[0]
+        assert crc == crc32(d[pos+4:pos+8+size]), "crc"
+        off=pos; pos += 12+size
+        assert end is None
+        if hdr is None:
+            assert typ==b"SEQH" and size==37
+            r=R(pay); hdr=dict(width=r.u32(),height=r.u32(),pf=r.u8(),cp=r.u8(),tc=r.u8(),mc=r.u8(),fr=r.u8(),
+                num=r.u32(),den=r.u32(),frame_count=r.u32(),node_count=r.u32(),face_count=r.u32(),res=r.u32())
+            continue
+        r=R(pay)
+        if typ in (b"NODE", b"FACE"):
+            i=r.u32(); t = nodes if typ==b"NODE" else faces
+            assert i < (hdr["node_count"] if typ==b"NODE" else hdr["face_count"]) and i not in t
+            t[i]=pay; recs.append((typ,off))
+        elif typ==b"FRAM":
+            fi=r.u32(); ft=r.u8(); ref=r.u32(); tt=r.u32(); t2=r.u32(); pc=r.u8(); assert pc<=3
+            pp=[read_proj(r) for _ in range(pc)]
+            hp=r.u32(); assert r.left()==0
+            assert fi < hdr["frame_count"] and fi not in frames and ft<=1 and hp==0
+            if ft==0: assert ref in nodes and tt==0 and t2==0 and pc==0
+            else: assert ref in faces and tt+t2<=65536
+            frames[fi]=(ft,ref,tt,pp,t2); recs.append((typ,off))
+        elif typ==b"INDX":
+            assert idx is None; idx=(off,pay)
+        elif typ==b"SEND":
+            assert size==8; end=r.u64()
+        else:
+            assert not (65 <= typ[0] <= 90)
+    assert end is not None and len(frames)==hdr["frame_count"]
+    if idx:
+        assert end==idx[0]; r=R(idx[1]); n=r.u32(); assert n==len(recs) and r.left()==16*n
+        for (typ,off) in recs:
+            assert r.take(4)==typ; r.u32(); assert r.u64()==off
+    else: assert end==0
+    return hdr,nodes,faces,frames
+
+def med(P,W,i,j):
+    if j==0: return 0 if i==0 else P[i-1]
+    if i==0: return P[(j-1)*W]
+    a=P[j*W+i-1]; b=P[(j-1)*W+i]; c=P[(j-1)*W+i-1]
+    lo,hi=min(a,b),max(a,b)
+    if c>=hi: return lo
+    if c<=lo: return hi
+    return a+b-c
+def decode_node(pay,W,H):
+    r=R(pay); r.u32(); r.u32(); r.take(32+96); r.s32(); r.s32(); codec=r.u8(); n=r.u32()
+    assert r.left()==n and codec in (0,1)
+    if codec==1:
+        import subprocess, tempfile
+        with tempfile.NamedTemporaryFile(suffix=".obu") as f:
+            f.write(r.take(n)); f.flush()
+            yuv=subprocess.run(["ffmpeg","-hide_banner","-loglevel","error","-f","obu","-i",f.name,"-f","rawvideo","-pix_fmt","yuv444p","-"],capture_output=True,check=True).stdout
+        assert len(yuv)==3*W*H
+        c8=lambda v: 0 if v<0 else (255 if v>255 else v)
+        out=[]
+        for p in range(W*H):
+            y=yuv[p]; cg=yuv[W*H+p]-128; co=yuv[2*W*H+p]-128; t=y-cg
+            out.append((c8(t+co), c8(y+cg), c8(t-co)))
+        return out
+    res=unzstd(r.take(n), 3*W*H)
+    planes=[]
+    for k in range(3):
+        P=bytearray(res[k*W*H:(k+1)*W*H])
+        for j in range(H):
+            for i in range(W):
+                P[j*W+i]=(P[j*W+i]+med(P,W,i,j))&255
+        planes.append(P)
+    g,rr,b=planes
+    return [((rr[p]+g[p])&255, g[p], (b[p]+g[p])&255) for p in range(W*H)]
+
+def morton(x,y):
+    m=0
+    for b in range(16): m |= ((x>>b)&1)<<(2*b) | ((y>>b)&1)<<(2*b+1)
+    return m
+def parse_face(pay,W,H,node_count):
+    r=R(pay); fid=r.u32(); sc=r.u8(); assert sc in (2,3)
+    ids=[r.u32() for _ in range(sc)]; assert all(i<node_count for i in ids)
+    mm=r.u8(); rs=r.u8(); mbl=r.u8(); assert mm<=1 and rs<=1 and mbl<=8
+    assert not (sc==3 and mm!=1)
+    ends=[[read_proj(r) for _ in range(sc)] for _ in range(sc)] if mm==1 else None
+    bc=r.leb(); cs=r.leb(); assert bc <= sc*W*H and cs <= 1024+48*bc+(sc*W*H)//2
+    content=unzstd(r.take(r.left()), cs)
+    c=R(content); st=[]
+    for k in range(6): n=c.leb(); st.append(c.take(n))
+    assert c.left()==0
+    S=Bits(st[0]); Q=Bits(st[1]); D=R(st[2]); L=R(st[3]); QQ=R(st[4]); PX=R(st[5])
+    blocks=[]
+    for s in range(sc):
+        pred=[0,0,0,0,0,0]
+        def node(x,y,l):
+            if x>=W or y>=H: return
+            split = S.bit() if l>0 else 0
+            if split:
+                h=1<<(l-1); node(x,y,l-1); node(x+h,y,l-1); node(x,y+h,l-1); node(x+h,y+h,l-1); return
+            if S.bit():
+                assert len(blocks) < bc
+                d=pred[0]+D.se(); assert 0<=d<=65535; pred[0]=d
+                if mm==1:
+                    par=pred[5]+PX.se(); assert 0<=par<=65535; pred[5]=par
+                    blocks.append(dict(x=x,y=y,l=l,s=s,d=d,par=par)); return
+                lx=pred[1]+L.se(); ly=pred[2]+L.se()
+                assert 0<=d<=65535 and all(-2**20<=v<=2**20 for v in (lx,ly))
+                pred[0],pred[1],pred[2]=d,lx,ly
+                hq=Q.bit(); qx=qy=0
+                if hq:
+                    qx=pred[3]+QQ.se(); qy=pred[4]+QQ.se(); assert all(-2**20<=v<=2**20 for v in (qx,qy))
+                    pred[3],pred[4]=qx,qy
+                blocks.append(dict(x=x,y=y,l=l,s=s,d=d,hq=hq,lx=lx,ly=ly,qx=qx,qy=qy,par=0))
+        root=1<<mbl
+        for y in range(0,H,root):
+            for x in range(0,W,root): node(x,y,mbl)
+        S.align(); Q.align()
+    assert S.p==len(st[0])*8 and Q.p==len(st[1])*8 and D.left()==0 and L.left()==0 and QQ.left()==0
+    assert len(blocks)==bc
+    mask=(1<<mbl)-1
+    blocks.sort(key=lambda b:(b["d"],b["s"],b["y"]>>mbl,b["x"]>>mbl,morton(b["x"]&mask,b["y"]&mask)))
+    return dict(sc=sc,ids=ids,rs=rs,blocks=blocks,mm=mm,ends=ends)
+
+def traj(c1,c2,S):
+    ss=(S*S+(1<<15))>>16
+    return (c1*S+c2*ss+(1<<15))>>16
+def split(D):
+    w=(D+8)>>4; return w, D-(w<<4)
+def same(a,b):
+    hi,lo=max(a,b),min(a,b); return hi-lo <= (hi>>4)+16
+def fdiv(n,d): return n//d
+def proj_disp(P,ax,ay,par):
+    m,e=P
+    q=[m[3*i]*ax+m[3*i+1]*ay+m[3*i+2]*16+e[i]*par for i in range(3)]
+    if q[2]<=0: return None
+    x=fdiv(32*q[0]+q[2],2*q[2]); y=fdiv(32*q[1]+q[2],2*q[2])
+    L=2**30
+    return (min(max(x-ax,-L),L), min(max(y-ay,-L),L))
+def blend(E,T,T2):
+    if len(E)==2: E=E+[([0]*9,[0]*3)]; T2=0
+    a,b,c=E; w0=65536-T-T2; w1=T; w2=T2
+    return ([(w0*a[0][i]+w1*b[0][i]+w2*c[0][i]+32768)>>16 for i in range(9)],[(w0*a[1][i]+w1*b[1][i]+w2*c[1][i]+32768)>>16 for i in range(3)])
+def synth(face,srcs,T,W,H,exact,T2=0):
+    if exact: assert face["mm"]==1 and len(exact)==face["sc"]
+    if not face["blocks"]: return list(srcs[0])
+    if face["mm"]==1:
+        PP=[exact[s] if exact else blend(face["ends"][s],T,T2) for s in range(face["sc"])]
+    W1=min(max((T+128)>>8,1),255); Sv=[T,65536-T]; Wt=[256-W1,W1]
+    if face["sc"]==3:
+        w1=min(max((T+128)>>8,1),254); w2=min(max((T2+128)>>8,1),255-w1); Wt=[256-w1-w2,w1,w2]; Sv=[T,65536-T,0]
+    N=W*H; sc=face["sc"]
+    rgb=[[None]*N for _ in range(sc)]; lab=[[0]*N for _ in range(sc)]; cov=[[0]*N for _ in range(sc)]
+    for B in face["blocks"]:
+        s=B["s"]; src=srcs[s]; size=1<<B["l"]
+        x0s,y0s=B["x"],B["y"]; x1s=min(B["x"]+size,W); y1s=min(B["y"]+size,H)
+        if face["mm"]==1:
+            ax=(B["x"]+x1s)*8; ay=(B["y"]+y1s)*8
+            r_=proj_disp(PP[s],ax,ay,B["par"])
+            if r_ is None: continue
+            Dx,Ex=split(r_[0]); Dy,Ey=split(r_[1])
+        else:
+            Dx,Ex=split(traj(B["lx"],B["qx"] if B["hq"] else 0,Sv[s]))
+            Dy,Ey=split(traj(B["ly"],B["qy"] if B["hq"] else 0,Sv[s]))
+        X0=max(x0s+Dx,0); X1=min(x1s+Dx,W); Y0=max(y0s+Dy,0); Y1=min(y1s+Dy,H)
+        if X0>=X1 or Y0>=Y1: continue
+        bil = face["rs"]==1 and (Ex!=0 or Ey!=0)
+        if bil:
+            Nx=-1 if Ex>0 else 1; Ny=-1 if Ey>0 else 1; Fx=abs(Ex); Fy=abs(Ey)
+            w00=(16-Fx)*(16-Fy); w10=Fx*(16-Fy); w01=(16-Fx)*Fy; w11=Fx*Fy
+        for Y in range(Y0,Y1):
+            for X in range(X0,X1):
+                sx=X-Dx; sy=Y-Dy
+                if bil:
+                    sx2=min(max(sx+Nx,0),W-1); sy2=min(max(sy+Ny,0),H-1)
+                    a=src[sy*W+sx]; b=src[sy*W+sx2]; c=src[sy2*W+sx]; d=src[sy2*W+sx2]
+                    v=tuple((w00*a[k]+w10*b[k]+w01*c[k]+w11*d[k]+128)>>8 for k in range(3))
+                else: v=src[sy*W+sx]
+                i=Y*W+X; rgb[s][i]=v; lab[s][i]=B["d"]; cov[s][i]=1
+    out=[None]*N; Cov=[0]*N; Lab=[0]*N; unc=0
+    for i in range(N):
+        near=-1; L=0
+        for s in range(sc):
+            if cov[s][i] and (near<0 or lab[s][i]>L): near=s; L=lab[s][i]
+        Cov[i]=int(near>=0); Lab[i]=L
+        if near<0: out[i]=(0,0,0); unc+=1; continue
+        sm=[0,0,0]; tot=0; parts=0
+        for s in range(sc):
+            if cov[s][i] and same(lab[s][i],L):
+                for k in range(3): sm[k]+=Wt[s]*rgb[s][i][k]
+                tot+=Wt[s]; parts+=1
+        if parts==1: out[i]=rgb[near][i]
+        elif tot==256: out[i]=tuple((sm[k]+128)>>8 for k in range(3))
+        else: out[i]=tuple((sm[k]+tot//2)//tot for k in range(3))
+    if unc: fill(out,Cov,Lab,W,H)
+    return out
+def fill(out,Cov,Lab,W,H):
+    N=W*H; holes=N-sum(Cov)
+    if holes==0 or holes==N: return
+    rem=holes
+    while rem>0:
+        left=[None]*N; right=[None]*N; up=[None]*N; down=[None]*N
+        for y in range(H):
+            last=None
+            for x in range(W):
+                i=y*W+x; left[i]=last
+                if Cov[i]: last=i
+            last=None
+            for x in range(W-1,-1,-1):
+                i=y*W+x; right[i]=last
+                if Cov[i]: last=i
+        for x in range(W):
+            last=None
+            for y in range(H):
+                i=y*W+x; up[i]=last
+                if Cov[i]: last=i
+            last=None
+            for y in range(H-1,-1,-1):
+                i=y*W+x; down[i]=last
+                if Cov[i]: last=i
+        new={}
+        for i in range(N):
+            if Cov[i]: continue
+            x=i%W; y=i//W
+            C=[left[i],right[i],up[i],down[i]]
+            Dd=[x-C[0]%W if C[0] is not None else 0, C[1]%W-x if C[1] is not None else 0,
+                y-C[2]//W if C[2] is not None else 0, C[3]//W-y if C[3] is not None else 0]
+            use=[0,0,0,0]; far=0xFFFF
+            for p in range(2):
+                P,Q=2*p,2*p+1
+                if C[P] is None or C[Q] is None or Dd[P]+Dd[Q]>3: continue
+                lp,lq=Lab[C[P]],Lab[C[Q]]
+                if not same(lp,lq): continue
+                far=min(far,lp,lq); use[P]=use[Q]=1
+            crack=use[0] or use[2]
+            if use[0] and use[2]:
+                use=[int(same(Lab[C[k]],far)) for k in range(4)]
+            if not crack:
+                for k in range(4):
+                    if C[k] is not None: far=min(far,Lab[C[k]])
+                use=[int(C[k] is not None and same(Lab[C[k]],far)) for k in range(4)]
+            if not any(use): continue
+            sm=[0,0,0]; tot=0
+            for k in range(4):
+                if use[k]:
+                    w=65536//Dd[k]
+                    for c in range(3): sm[c]+=w*out[C[k]][c]
+                    tot+=w
+            new[i]=(tuple((sm[c]+tot//2)//tot for c in range(3)), far)
+        for i,(v,l) in new.items(): Cov[i]=1; out[i]=v; Lab[i]=l
+        rem-=len(new)
+        if not new: break
+
+d=open(sys.argv[1],"rb").read()
+hdr,nodes,faces,frames=scan(d)
+W,H=hdr["width"],hdr["height"]
+cache={}
+def node_img(i):
+    if i not in cache: cache[i]=decode_node(nodes[i],W,H)
+    return cache[i]
+for f in range(hdr["frame_count"]):
+    ft,ref,T,pp,T2=frames[f]
+    if ft==0: img=node_img(ref)
+    else:
+        face=parse_face(faces[ref],W,H,hdr["node_count"])
+        img=synth(face,[node_img(n) for n in face["ids"]],T,W,H,pp,T2)
+    print(hashlib.md5(bytes(v for p in img for v in p)).hexdigest()+"  "+str(f))
+if len(sys.argv) > 3:
+    fid=int(sys.argv[2]); T=int(sys.argv[3])
+    face=parse_face(faces[fid],W,H,hdr["node_count"])
+    img=synth(face,[node_img(n) for n in face["ids"]],T,W,H,[])
+    print("VIEW "+hashlib.md5(bytes(v for p in img for v in p)).hexdigest())

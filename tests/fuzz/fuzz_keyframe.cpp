@@ -1,0 +1,24 @@
+// libFuzzer target: mm::dec::decode_keyframe (both codecs, spec.md 5.6) with
+// the codec and a small frame size from the input's first bytes
+// (fuzz_util.h), the payload after them.
+#include <string>
+
+#include "fuzz_decode.h"
+#include "keyframe_decoder.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using mm::fuzz::KeyframeParams;
+  if (size < KeyframeParams::kSize) return 0;
+  const KeyframeParams p = KeyframeParams::read(data);
+  mm::RgbImage image;
+  std::string error;
+  if (mm::dec::decode_keyframe(p.codec, data + KeyframeParams::kSize, size - KeyframeParams::kSize, p.width,
+                               p.height, image, error)) {
+    if (image.width != p.width || image.height != p.height ||
+        image.pixels.size() != std::size_t(p.width) * std::size_t(p.height) * 3)
+      mm::fuzz::fail("decode_keyframe returned a picture of the wrong size");
+  } else if (error.empty() || !image.pixels.empty()) {
+    mm::fuzz::fail("decode_keyframe failed without a message, or changed its output");
+  }
+  return 0;
+}
