@@ -5,6 +5,7 @@ add_library(mm_encoder STATIC
   src/correspondence.cpp
   src/face_encoder.cpp
   src/keyframe_encoder.cpp
+  src/keyframe_planner.cpp
   src/priority.cpp
   src/projective_model.cpp
   src/quadtree.cpp

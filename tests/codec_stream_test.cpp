@@ -161,3 +161,33 @@ TEST(CodecStream, DamagedChunkIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+std::size_t adaptive_keyframes(mm::scene::PathKind path, int path_frames, int frames) {
+  const auto seq = mm::testing::render_museum_sequence(path, path_frames, frames, 320, 180);
+  mm::enc::SequenceSettings s;
+  s.adaptive_keyframes = true;
+  s.keyframe.lossless = true;
+  s.keyframe.zstd_level = 3;
+  mm::enc::SequenceStats stats;
+  const auto bytes = mm::enc::encode_sequence(seq->source(), s, stats);
+  Decoder dec(bytes);  // and the stream is valid
+  EXPECT_EQ(dec.open_result, 0) << mmdec_last_error(dec.ctx);
+  EXPECT_EQ(dec.frame(std::uint32_t(frames - 1)), seq->frames.back().color.pixels)
+      << "last frame is a keyframe";
+  return stats.keyframes;
+}
+
+TEST(AdaptiveKeyframes, StillCameraNeedsOneKeyframeAndFastOrbitsMore) {
+  const std::size_t still = adaptive_keyframes(mm::scene::PathKind::still, 24, 24);
+  const std::size_t slow = adaptive_keyframes(mm::scene::PathKind::orbit, 240, 24);
+  const std::size_t fast = adaptive_keyframes(mm::scene::PathKind::orbit, 24, 24);
+  std::printf("adaptive keyframes over 24 frames: still %zu, slow orbit %zu, fast orbit %zu\n", still, slow,
+              fast);
+  EXPECT_EQ(still, 1u);
+  EXPECT_LT(slow, fast);
+  EXPECT_GE(fast, 3u);
+}
+
+}  // namespace

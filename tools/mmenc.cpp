@@ -21,6 +21,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"keyframes", s.keyframes},
           {"keyframe_indices", s.keyframe_indices},
           {"faces", s.faces},
+          {"arcs_tried", s.arcs_tried},
           {"width", seq.width},
           {"height", seq.height},
           {"bytes",
@@ -48,12 +49,28 @@ int main(int argc, char** argv) {
       "mmenc: encode a rendered camera move (transforms.json + colour + depth) into a morph-map stream",
       "mmenc"};
   std::string input, output, stats_path, fps_text = "30";
-  int keyint = 8, quality = 80, speed = 6, max_block = 32;
+  int quality = 80, speed = 6, max_block = 32, max_keyint = 64;
+  std::string keyint_text = "auto";
+  double psnr_target = 35.0, psnr_drop = 4.0;
   double threshold = 1.0, quadratic_tolerance = 0.25;
   bool lossless = false, nearest = false, no_quadratic = false, quiet = false;
   app.add_option("input", input, "transforms.json of the sequence")->required();
   app.add_option("-o,--output", output, "Output stream (.mmv)")->required();
-  app.add_option("--keyint", keyint, "Frames from one keyframe to the next")
+  app.add_option("--keyint", keyint_text,
+                 "Frames from one keyframe to the next, or auto: a keyframe only where the in-betweens "
+                 "would fall below --psnr-target")
+      ->capture_default_str();
+  app.add_option(
+         "--psnr-target", psnr_target,
+         "With --keyint auto: the worst in-between's PSNR to keep, dB, where interpolation can reach it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--psnr-drop", psnr_drop,
+                 "With --keyint auto: where --psnr-target is out of reach, how far below the shortest arc's "
+                 "quality an arc may fall, dB")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--max-keyint", max_keyint, "With --keyint auto: the longest arc, frames")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 20));
   app.add_option("--threshold", threshold, "Quadtree threshold: largest offset spread in a block, px")
@@ -97,7 +114,21 @@ int main(int argc, char** argv) {
   }
   settings.fps_num = num;
   settings.fps_den = den;
-  settings.keyint = keyint;
+  if (keyint_text == "auto") {
+    settings.adaptive_keyframes = true;
+  } else {
+    try {
+      std::size_t used = 0;
+      settings.keyint = std::stoi(keyint_text, &used);
+      if (used != keyint_text.size() || settings.keyint < 1) throw std::invalid_argument("keyint");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "mmenc: --keyint '%s' is not a positive number or auto\n", keyint_text.c_str());
+      return 2;
+    }
+  }
+  settings.psnr_target = psnr_target;
+  settings.psnr_drop = psnr_drop;
+  settings.max_keyint = max_keyint;
   settings.arc.threshold_px = threshold;
   settings.arc.allow_quadratic = !no_quadratic;
   settings.arc.quadratic_tolerance_px = quadratic_tolerance;

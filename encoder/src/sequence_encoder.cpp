@@ -3,6 +3,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "keyframe_planner.h"
 #include "mm/bitstream/stream.h"
 
 namespace mm::enc {
@@ -19,13 +20,6 @@ bs::NodeCamera node_camera(const Camera& c) {
   return n;
 }
 
-struct Keyframe {
-  std::size_t frame = 0;
-  RgbImage color;
-  DepthImage depth;
-  Camera camera;
-};
-
 }  // namespace
 
 std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint) {
@@ -41,11 +35,21 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
                                           SequenceStats& stats, const EncodeProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   stats = SequenceStats{};
-  const std::vector<std::size_t> keys = keyframe_positions(source.frame_count, settings.keyint);
+  if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
+  // Half the progress bar for planning, half for coding keyframes.
+  const std::size_t total = source.frame_count;
+  const KeyframePlan plan = settings.adaptive_keyframes ? plan_adaptive(source, settings,
+                                                                        [&](std::size_t k) {
+                                                                          if (progress)
+                                                                            progress(k / 2, total);
+                                                                        })
+                                                        : plan_fixed(source, settings);
+  const std::vector<std::size_t>& keys = plan.keys;
   stats.frames = source.frame_count;
   stats.keyframes = keys.size();
-  stats.faces = keys.size() - 1;
+  stats.faces = plan.arcs.size();
   stats.keyframe_indices = keys;
+  stats.arcs_tried = plan.arcs_tried;
 
   bs::SequenceHeader header;
   header.width = std::uint32_t(source.width);
@@ -54,38 +58,36 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   header.frame_rate_den = settings.fps_den;
   header.frame_count = std::uint32_t(source.frame_count);
   header.node_count = std::uint32_t(keys.size());
-  header.face_count = std::uint32_t(keys.size() - 1);
+  header.face_count = std::uint32_t(plan.arcs.size());
   bs::StreamWriter writer(header);
 
-  auto load_key = [&](std::size_t k, Keyframe& key) {
-    key.frame = keys[k];
-    source.load(key.frame, key.color, key.depth);
-    key.camera = source.camera(key.frame);
+  auto write_node = [&](std::size_t k) {
+    const std::size_t frame = keys[k];
+    RgbImage color;
+    DepthImage depth;
+    source.load(frame, color, depth);
     bs::Node node;
     node.node_id = std::uint32_t(k);
-    node.frame_index = std::uint32_t(key.frame);
-    node.camera = node_camera(key.camera);
-    if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(key.frame);
-    const EncodedKeyframe coded = encode_keyframe(key.color, settings.keyframe);
+    node.frame_index = std::uint32_t(frame);
+    node.camera = node_camera(source.camera(frame));
+    if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(frame);
+    const EncodedKeyframe coded = encode_keyframe(color, settings.keyframe);
     node.keyframe_codec = coded.codec;
     node.payload = coded.payload;
-    const std::size_t before = writer.size();
+    std::size_t before = writer.size();
     writer.node(node);
     stats.bytes_keyframes += writer.size() - before;
-    const std::size_t frame_before = writer.size();
-    writer.frame(bs::node_frame(std::uint32_t(key.frame), std::uint32_t(k)));
-    stats.bytes_other += writer.size() - frame_before;
-    if (progress) progress(key.frame + 1, source.frame_count);
+    before = writer.size();
+    writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k)));
+    stats.bytes_other += writer.size() - before;
+    if (progress) progress(total / 2 + (frame + 1) / 2, total);
   };
 
-  Keyframe a, b;
-  load_key(0, a);
+  write_node(0);
   for (std::size_t k = 1; k < keys.size(); ++k) {
-    load_key(k, b);
-    std::vector<Camera> inbetween;
-    for (std::size_t f = a.frame + 1; f < b.frame; ++f) inbetween.push_back(source.camera(f));
-    const ArcEncoding arc =
-        encode_arc({&a.color, &a.depth, a.camera}, {&b.color, &b.depth, b.camera}, inbetween, settings.arc);
+    write_node(k);
+    const ArcEncoding& arc = plan.arcs[k - 1];
+    const std::size_t a = keys[k - 1], b = keys[k];
     bs::Face face = arc.face;
     face.face_id = std::uint32_t(k - 1);
     face.node_ids = {std::uint32_t(k - 1), std::uint32_t(k), 0};
@@ -94,24 +96,26 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
     writer.face(face, settings.zstd_level);
     stats.bytes_maps += writer.size() - before;
     before = writer.size();
-    for (std::size_t f = a.frame + 1; f < b.frame; ++f)
+    for (std::size_t f = a + 1; f < b; ++f)
       writer.frame(bs::face_frame(
-          std::uint32_t(f), face.face_id, arc.t[f - a.frame - 1],
-          face.motion_model == 1 ? arc.projective[f - a.frame - 1] : std::vector<bs::ProjectiveParams>{}));
+          std::uint32_t(f), face.face_id, arc.t[f - a - 1],
+          face.motion_model == 1 ? arc.projective[f - a - 1] : std::vector<bs::ProjectiveParams>{}));
     stats.bytes_other += writer.size() - before;
     stats.blocks += arc.face.blocks.size();
     stats.block_pixels += arc.stats.pixels;
     stats.quadratic_blocks += arc.stats.quadratic_blocks;
     stats.projective_faces += arc.stats.motion_model == 1;
     stats.priority_violations += arc.stats.priority_violations;
-    if (progress) progress(b.frame + 1, source.frame_count);
-    std::swap(a, b);
   }
+  // A camera that has stopped: the remaining frames show the last keyframe.
   const std::size_t before = writer.size();
+  for (std::size_t f = keys.back() + 1; f < source.frame_count; ++f)
+    writer.frame(bs::node_frame(std::uint32_t(f), std::uint32_t(keys.size() - 1)));
   std::vector<std::uint8_t> bytes = writer.finish();
   stats.bytes_other += bytes.size() - before + bs::kFileHeaderSize;
   stats.bytes_total = bytes.size();
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (progress) progress(total, total);
   return bytes;
 }
 

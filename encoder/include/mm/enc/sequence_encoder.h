@@ -15,6 +15,18 @@ namespace mm::enc {
 
 struct SequenceSettings {
   int keyint = 8;
+  // --keyint auto: keyframes only where the in-betweens would otherwise
+  // fall short, at most max_keyint frames apart. An arc is long enough while
+  // its worst in-between reaches psnr_target (dB); where the scene keeps
+  // interpolation below that (fine point-sampled texture caps every method
+  // well below the keyframes), while at most hole_limit of any in-between is
+  // missing from both keyframes and it stays within psnr_drop dB of the
+  // shortest arc from the same keyframe.
+  bool adaptive_keyframes = false;
+  double psnr_target = 35.0;
+  double psnr_drop = 4.0;
+  double hole_limit = 0.01;
+  int max_keyint = 64;
   ArcSettings arc = [] {
     ArcSettings a;
     a.motion_model = -1;  // per arc, whichever model is closer
@@ -42,6 +54,7 @@ struct SequenceStats {
   std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t priority_violations = 0;
+  std::size_t arcs_tried = 0;  // by the keyframe planner
   double seconds = 0;
   std::vector<std::size_t> keyframe_indices;
 };

@@ -1,0 +1,156 @@
+#include "keyframe_planner.h"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include "mm/enc/metrics.h"
+#include "synthesize.h"
+
+namespace mm::enc {
+namespace {
+
+struct Loaded {
+  RgbImage color;
+  DepthImage depth;
+};
+
+// Frames are read once and kept until the search has passed them.
+class FrameCache {
+ public:
+  explicit FrameCache(const FrameSource& s) : source_(s) {}
+  void forget_before(std::size_t i) { frames_.erase(frames_.begin(), frames_.lower_bound(i)); }
+  const Loaded& get(std::size_t i) {
+    auto it = frames_.find(i);
+    if (it != frames_.end()) return it->second;
+    Loaded& l = frames_[i];
+    source_.load(i, l.color, l.depth);
+    return l;
+  }
+
+ private:
+  const FrameSource& source_;
+  std::map<std::size_t, Loaded> frames_;
+};
+
+ArcEncoding encode_between(FrameCache& cache, const FrameSource& source, std::size_t a, std::size_t b,
+                           const SequenceSettings& settings) {
+  std::vector<Camera> between;
+  for (std::size_t f = a + 1; f < b; ++f) between.push_back(source.camera(f));
+  const Loaded& la = cache.get(a);
+  const Loaded& lb = cache.get(b);
+  return encode_arc({&la.color, &la.depth, source.camera(a)}, {&lb.color, &lb.depth, source.camera(b)},
+                    between, settings.arc);
+}
+
+struct ArcQuality {
+  double worst_psnr = std::numeric_limits<double>::infinity();
+  double worst_holes = 0;  // fraction of a frame no block reached, before the fill
+};
+
+// How the in-betweens of an arc come out, decoded as a decoder would.
+ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::size_t b,
+                 const SequenceSettings& settings) {
+  const RgbImage* sources[2] = {&cache.get(a).color, &cache.get(b).color};
+  dec::SynthesisScratch scratch;
+  dec::SynthesisOptions options;
+  options.resampling = settings.bilinear ? dec::Resampling::bilinear : dec::Resampling::nearest;
+  ArcQuality q;
+  RgbImage out;
+  for (std::size_t f = a + 1; f < b; ++f) {
+    const std::size_t k = f - a - 1;
+    const auto* exact = arc.face.motion_model == 1 ? &arc.projective[k] : nullptr;
+    const dec::SynthesisStats st = dec::synthesize(
+        arc.face, sources, dec::face_params(arc.face, arc.t[k], exact), options, scratch, out);
+    q.worst_psnr = std::min(q.worst_psnr, psnr(out, cache.get(f).color).rgb);
+    q.worst_holes = std::max(q.worst_holes, double(st.uncovered) / double(out.pixels.size() / 3));
+  }
+  return q;
+}
+
+bool still_from(const FrameSource& source, std::size_t k) {
+  const Camera& c = source.camera(k);
+  for (std::size_t f = k + 1; f < source.frame_count; ++f) {
+    const Camera o = source.camera(f);
+    if (o.cam_to_world != c.cam_to_world || o.k.fx != c.k.fx || o.k.fy != c.k.fy || o.k.cx != c.k.cx ||
+        o.k.cy != c.k.cy)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& settings) {
+  KeyframePlan plan;
+  plan.keys = keyframe_positions(source.frame_count, settings.keyint);
+  FrameCache cache(source);
+  for (std::size_t i = 0; i + 1 < plan.keys.size(); ++i)
+    plan.arcs.push_back(encode_between(cache, source, plan.keys[i], plan.keys[i + 1], settings));
+  plan.arcs_tried = plan.arcs.size();
+  return plan;
+}
+
+KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& settings,
+                           const std::function<void(std::size_t)>& progress) {
+  KeyframePlan plan;
+  FrameCache cache(source);
+  const std::size_t last = source.frame_count - 1;
+  std::size_t k = 0;
+  plan.keys.push_back(0);
+  while (k < last) {
+    if (still_from(source, k)) {
+      plan.still_tail = true;
+      break;
+    }
+    // Longest acceptable arc from k: double while it holds, then bisect. An
+    // arc is acceptable if its worst in-between meets the PSNR target, or,
+    // where the scene keeps interpolation below that (fine point-sampled
+    // texture), if little is missing from its in-betweens (holes, which only
+    // a keyframe can fill) and it stays within psnr_drop of the shortest arc.
+    double floor_psnr = -std::numeric_limits<double>::infinity();
+    auto fits = [&](std::size_t j, ArcEncoding& arc) {
+      ++plan.arcs_tried;
+      arc = encode_between(cache, source, k, j, settings);
+      if (j == k + 1) return true;
+      const ArcQuality q = judge(cache, arc, k, j, settings);
+      return q.worst_psnr >= settings.psnr_target ||
+             (q.worst_holes <= settings.hole_limit && q.worst_psnr >= floor_psnr);
+    };
+    const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
+    std::size_t good = k + 1, bad = limit + 1;
+    ArcEncoding good_arc, trial;
+    fits(good, good_arc);
+    if (good < limit) {
+      trial = encode_between(cache, source, k, k + 2, settings);
+      ++plan.arcs_tried;
+      floor_psnr = judge(cache, trial, k, k + 2, settings).worst_psnr - settings.psnr_drop;
+    }
+    for (std::size_t step = 2; good < limit; step *= 2) {
+      const std::size_t j = std::min(limit, k + step);
+      if (!fits(j, trial)) {
+        bad = j;
+        break;
+      }
+      good = j;
+      good_arc = std::move(trial);
+    }
+    while (bad - good > 1) {
+      const std::size_t j = good + (bad - good) / 2;
+      if (fits(j, trial)) {
+        good = j;
+        good_arc = std::move(trial);
+      } else {
+        bad = j;
+      }
+    }
+    plan.keys.push_back(good);
+    plan.arcs.push_back(std::move(good_arc));
+    k = good;
+    cache.forget_before(k);
+    if (progress) progress(k);
+  }
+  return plan;
+}
+
+}  // namespace mm::enc
