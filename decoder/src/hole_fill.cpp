@@ -46,8 +46,6 @@ FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
 
   // left/right per pixel from the rows, up/down from the columns.
   std::vector<std::int32_t> left(n), right(n), up(n), down(n);
-  std::vector<std::int32_t> column_before(static_cast<std::size_t>(h)),
-      column_after(static_cast<std::size_t>(h));
   std::vector<std::uint8_t> filled_now(n), rgb_now(n * 3);
   std::size_t remaining = stats.holes;
   while (remaining > 0) {
@@ -56,14 +54,14 @@ FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
       const std::size_t row = std::size_t(y) * std::size_t(w);
       nearest_along(coverage.data(), row, 1, w, &left[row], &right[row]);
     }
-    for (int x = 0; x < w; ++x) {
-      nearest_along(coverage.data(), std::size_t(x), std::size_t(w), h, column_before.data(),
-                    column_after.data());
-      for (int y = 0; y < h; ++y) {
-        up[std::size_t(y) * std::size_t(w) + std::size_t(x)] = column_before[std::size_t(y)];
-        down[std::size_t(y) * std::size_t(w) + std::size_t(x)] = column_after[std::size_t(y)];
-      }
-    }
+    // Columns swept a row at a time, so memory is read in order: the nearest
+    // covered pixel above a pixel is the one above it, or the one above that.
+    for (std::size_t x = 0; x < std::size_t(w); ++x) up[x] = kNone;
+    for (std::size_t i = std::size_t(w); i < n; ++i)
+      up[i] = coverage[i - std::size_t(w)] ? std::int32_t(i - std::size_t(w)) : up[i - std::size_t(w)];
+    for (std::size_t x = n - std::size_t(w); x < n; ++x) down[x] = kNone;
+    for (std::size_t i = n - std::size_t(w); i-- > 0;)
+      down[i] = coverage[i + std::size_t(w)] ? std::int32_t(i + std::size_t(w)) : down[i + std::size_t(w)];
     // Every hole of this pass is computed from the coverage before it, then
     // committed together, so the result does not depend on scan order.
     std::size_t progress = 0;
