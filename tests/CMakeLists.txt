@@ -48,7 +48,7 @@ target_include_directories(stress_test PRIVATE support)
 # too) they are also built as libFuzzer programs.
 option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
-  fuzz_stream_scan fuzz_keyframe)
+  fuzz_stream_scan fuzz_keyframe fuzz_synthesize)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_bitstream)
@@ -57,7 +57,8 @@ foreach(t IN LISTS MM_FUZZ_TARGETS)
     ${PROJECT_SOURCE_DIR}/conformance/invalid ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
   set_tests_properties(fuzz_replay_${t} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
-# Writes the seeds of fuzz_keyframe and fuzz_block_list (scripts/fuzz).
+# Writes the seeds of fuzz_keyframe, fuzz_block_list and fuzz_synthesize
+# (scripts/fuzz).
 add_executable(fuzz_make_seeds fuzz/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE mm_bitstream)
 mm_project_warnings(fuzz_make_seeds)

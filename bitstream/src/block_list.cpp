@@ -259,7 +259,11 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   if (!c.ok() || c.remaining() != 0) return error = "block list streams do not add up to content_size", false;
 
   face.blocks.clear();
-  face.blocks.reserve(std::size_t(block_count));
+  // Each block costs at least its present bit in the structure stream: a
+  // bound from bytes that exist, where block_count alone could reserve
+  // gigabytes for a list of a few bytes.
+  face.blocks.reserve(
+      std::size_t(std::min<std::uint64_t>(block_count, 8 * std::uint64_t(stream_size[kStructure]))));
   BitReader structure(stream[kStructure], stream_size[kStructure]);
   BitReader quadratic_flags(stream[kQuadraticFlags], stream_size[kQuadraticFlags]);
   ByteReader disparity(stream[kDisparity], stream_size[kDisparity]);

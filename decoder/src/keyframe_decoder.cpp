@@ -187,10 +187,16 @@ void log_callback(void* cookie, const char* format, va_list ap) {
   if (++log.count > 4) return;
   char buffer[256];
   std::vsnprintf(buffer, sizeof buffer, format, ap);
-  std::string line = buffer;
-  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
-  if (!log.text.empty()) log.text += "; ";
-  log.text += line;
+  // dav1d (C) calls this: an exception (bad_alloc) must not unwind through
+  // it, which would skip its cleanup and leak its memory. Out of memory
+  // only loses the message.
+  try {
+    std::string line = buffer;
+    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+    if (!log.text.empty()) log.text += "; ";
+    log.text += line;
+  } catch (...) {
+  }
 }
 
 void no_free(const std::uint8_t*, void*) {}  // the payload belongs to the caller

@@ -62,8 +62,14 @@ int mmdec_open(MmdecContext** out, const uint8_t* data, size_t size, const Mmdec
   if (!out) return MMDEC_ERR(EINVAL);
   *out = nullptr;
   if ((!data && size) || !s) return MMDEC_ERR(EINVAL);
-  auto* c = new (std::nothrow) MmdecContext;
-  if (!c) return MMDEC_ERR(ENOMEM);
+  // Not new (std::nothrow): the context's constructor allocates too
+  // (libstdc++'s std::deque does), and its bad_alloc must not escape.
+  MmdecContext* c = nullptr;
+  const int made = guarded(nullptr, [&] {
+    c = new MmdecContext;
+    return 0;
+  });
+  if (made < 0) return made;
   *out = c;
   return guarded(c, [&] {
     c->decoder.threads = s->n_threads > 0 ? s->n_threads : 1;

@@ -30,10 +30,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using mm::fuzz::BlockListParams;
   if (size < BlockListParams::kSize) return 0;
   const BlockListParams p = BlockListParams::read(data);
+  data += BlockListParams::kSize;
+  size -= BlockListParams::kSize;
+  const mm::fuzz::HeapBytes list = p.plain ? mm::fuzz::HeapBytes(mm::fuzz::block_list_from_plain(data, size))
+                                           : mm::fuzz::HeapBytes(data, size);
   mm::bs::Face face = empty_face(p);
   std::string error;
-  if (!mm::bs::read_block_list(data + BlockListParams::kSize, size - BlockListParams::kSize, p.width, p.height,
-                               face, error)) {
+  if (!mm::bs::read_block_list(list.data(), list.size(), p.width, p.height, face, error)) {
     if (error.empty()) mm::fuzz::fail("read_block_list failed without a message");
     return 0;
   }

@@ -29,7 +29,12 @@ struct Outcome {
   std::uint64_t hash[kCalls] = {};
 };
 
+// Called before a target aborts (fuzz_decoder_alloc_fail stops failing
+// allocations, so that libFuzzer can save the input).
+inline void (*before_abort)() = nullptr;
+
 [[noreturn]] inline void fail(const char* what) {
+  if (before_abort) before_abort();
   std::fprintf(stderr, "fuzz: %s\n", what);
   std::abort();
 }
@@ -57,7 +62,9 @@ inline void record(Outcome& out, MmdecContext* c, int rc, MmdecPicture& p, const
   } else {
     if (!documented_error(rc)) fail("undocumented error code");
     if (p.data || p.ref) fail("a failed call left a picture behind");
-    if (std::strlen(mmdec_last_error(c)) == 0) fail("a failed call left no error message");
+    // ENOMEM and EINVAL need not explain themselves; a bad stream must.
+    if (rc == MMDEC_ERR(EBADMSG) && std::strlen(mmdec_last_error(c)) == 0)
+      fail("a failed call left no error message");
   }
   out.rc[out.count++] = rc;
   mmdec_picture_unref(&p);
@@ -69,7 +76,8 @@ inline Outcome decode_all(const std::uint8_t* data, std::size_t size, int n_thre
   auto* copy = static_cast<std::uint8_t*>(std::malloc(size ? size : 1));
   if (!copy) fail("out of memory copying the input");
   if (size) std::memcpy(copy, data, size);
-  // kTOne + 1 is out of range: mmdec_synthesize must reject it.
+  // t: the last chunk's CRC field as the input had it (the repair makes any
+  // value valid); kTOne + 1 is out of range, which mmdec_synthesize rejects.
   const std::uint32_t t = repair_checksums(copy, size) % (bs::kTOne + 2);
 
   MmdecSettings s;

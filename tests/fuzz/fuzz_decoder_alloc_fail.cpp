@@ -12,7 +12,9 @@
 // countdown seeded from its last chunk's CRC field (which the harness
 // repairs, so the fuzzer may set it freely); any other input is a 4-byte
 // seed followed by the stream.
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <new>
 
 #include "fuzz_decode.h"
@@ -27,7 +29,9 @@ thread_local std::uint64_t t_state = 0;
 
 void arm(std::uint32_t seed) {
   t_state = seed;
-  t_countdown = seed % 4096;  // the first failure: the n-th allocation
+  // The first failure: the n-th allocation, n spread over every scale from
+  // 0 to 65535 (the low 16 bits shifted right by the next 4).
+  t_countdown = (seed & 0xFFFF) >> ((seed >> 16) & 15);
   t_armed = true;
 }
 
@@ -60,32 +64,92 @@ void* allocate_or_throw(std::size_t n, std::size_t align) {
 
 constexpr std::size_t kPlain = alignof(std::max_align_t);
 
+// libFuzzer allocates when it saves a crashing input, on the crashing
+// thread: stop failing allocations on every way to a crash - our checks,
+// an exception escaping (std::terminate) and sanitizer reports (the summary
+// hook below runs before the sanitizer dies).
+void disarm() {
+  t_armed = false;
+}
+std::terminate_handler g_previous_terminate = nullptr;
+[[noreturn]] void on_terminate() {
+  disarm();
+  if (g_previous_terminate) g_previous_terminate();
+  std::abort();
+}
+[[maybe_unused]] const bool g_installed = [] {
+  mm::fuzz::before_abort = disarm;
+  g_previous_terminate = std::set_terminate(on_terminate);
+  return true;
+}();
+
 }  // namespace
 
-void* operator new(std::size_t n) { return allocate_or_throw(n, kPlain); }
-void* operator new[](std::size_t n) { return allocate_or_throw(n, kPlain); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return allocate(n, kPlain); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return allocate(n, kPlain); }
-void* operator new(std::size_t n, std::align_val_t a) { return allocate_or_throw(n, std::size_t(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return allocate_or_throw(n, std::size_t(a)); }
+extern "C" void __sanitizer_report_error_summary(const char* summary) {
+  disarm();
+  std::fprintf(stderr, "%s\n", summary);
+}
+
+void* operator new(std::size_t n) {
+  return allocate_or_throw(n, kPlain);
+}
+void* operator new[](std::size_t n) {
+  return allocate_or_throw(n, kPlain);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return allocate(n, kPlain);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return allocate(n, kPlain);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return allocate_or_throw(n, std::size_t(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return allocate_or_throw(n, std::size_t(a));
+}
 void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
   return allocate(n, std::size_t(a));
 }
 void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
   return allocate(n, std::size_t(a));
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::uint32_t seed = 0;
@@ -104,7 +168,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   t_armed = false;
   // A failed allocation may fail a call (ENOMEM), but never make a bad
   // stream decode, a good one look damaged, or a decoded frame differ.
-  if (failing.open_rc == 0 && clean.open_rc != 0) mm::fuzz::fail("a stream opened only while allocations failed");
+  if (failing.open_rc == 0 && clean.open_rc != 0)
+    mm::fuzz::fail("a stream opened only while allocations failed");
   if (failing.open_rc == MMDEC_ERR(EBADMSG) && clean.open_rc == 0)
     mm::fuzz::fail("an allocation failure in mmdec_open was reported as a damaged stream");
   if (failing.open_rc != 0 || clean.open_rc != 0) return 0;

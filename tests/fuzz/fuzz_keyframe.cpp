@@ -10,10 +10,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using mm::fuzz::KeyframeParams;
   if (size < KeyframeParams::kSize) return 0;
   const KeyframeParams p = KeyframeParams::read(data);
+  data += KeyframeParams::kSize;
+  size -= KeyframeParams::kSize;
+  // Plain: the residual planes, which the harness puts into a zstd frame.
+  const mm::fuzz::HeapBytes payload =
+      p.plain ? mm::fuzz::HeapBytes(mm::fuzz::zstd_frame(data, size)) : mm::fuzz::HeapBytes(data, size);
   mm::RgbImage image;
   std::string error;
-  if (mm::dec::decode_keyframe(p.codec, data + KeyframeParams::kSize, size - KeyframeParams::kSize, p.width,
-                               p.height, image, error)) {
+  if (mm::dec::decode_keyframe(p.codec, payload.data(), payload.size(), p.width, p.height, image, error)) {
     if (image.width != p.width || image.height != p.height ||
         image.pixels.size() != std::size_t(p.width) * std::size_t(p.height) * 3)
       mm::fuzz::fail("decode_keyframe returned a picture of the wrong size");

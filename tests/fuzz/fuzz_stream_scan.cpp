@@ -26,7 +26,8 @@ void scan(const std::uint8_t* data, std::size_t size) {
   for (std::uint32_t id = 0; id < map.faces.size(); ++id) {
     if (!map.faces[id].payload) continue;
     mm::bs::Face face;
-    if (mm::bs::read_face(map.faces[id], map.header, map.header.node_count, face, error) && face.face_id != id)
+    if (mm::bs::read_face(map.faces[id], map.header, map.header.node_count, face, error) &&
+        face.face_id != id)
       mm::fuzz::fail("read_face disagrees with scan_stream about a face's id");
   }
 }

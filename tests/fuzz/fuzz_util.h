@@ -4,10 +4,15 @@
 // them (as libpng's fuzzer ignores CRCs).
 #pragma once
 
+#include <zstd.h>
+
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <vector>
 
+#include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
 #include "mm/bitstream/stream.h"
 #include "mm/bitstream/syntax.h"
@@ -20,11 +25,54 @@ namespace mm::fuzz {
 inline constexpr std::uint64_t kMaxPixels = 512 * 512;
 
 inline std::uint32_t le32(const std::uint8_t* p) {
-  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
+  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
+         std::uint32_t(p[3]) << 24;
+}
+
+// An exactly-sized heap copy, so that sanitizers see reads past its end
+// (malloc, not new: the alloc-fail target's counter must not see it).
+class HeapBytes {
+ public:
+  HeapBytes(const std::uint8_t* data, std::size_t size)
+      : data_(static_cast<std::uint8_t*>(std::malloc(size ? size : 1))), size_(size) {
+    if (!data_) std::abort();
+    if (size) std::memcpy(data_, data, size);
+  }
+  explicit HeapBytes(const std::vector<std::uint8_t>& v) : HeapBytes(v.data(), v.size()) {}
+  HeapBytes(const HeapBytes&) = delete;
+  HeapBytes& operator=(const HeapBytes&) = delete;
+  ~HeapBytes() { std::free(data_); }
+  std::uint8_t* data() const { return data_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  std::uint8_t* data_;
+  std::size_t size_;
+};
+
+// One zstd frame (level 1: the harness's, so fast) declaring its size.
+inline std::vector<std::uint8_t> zstd_frame(const std::uint8_t* data, std::size_t size) {
+  std::vector<std::uint8_t> out(ZSTD_compressBound(size));
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, 1);
+  out.resize(ZSTD_isError(n) ? 0 : n);
+  return out;
+}
+
+// A block list from its plain form: leb128(block_count), then the content,
+// which becomes the list's zstd frame.
+inline std::vector<std::uint8_t> block_list_from_plain(const std::uint8_t* data, std::size_t size) {
+  bs::ByteReader r(data, size);
+  const std::uint64_t block_count = r.leb128();
+  bs::ByteWriter w;
+  w.leb128(block_count);
+  w.leb128(r.remaining());
+  w.bytes(zstd_frame(r.position(), r.remaining()));
+  return std::move(w.data());
 }
 
 inline bool has_signature(const std::uint8_t* data, std::size_t size) {
-  return size >= bs::kSignature.size() && std::memcmp(data, bs::kSignature.data(), bs::kSignature.size()) == 0;
+  return size >= bs::kSignature.size() &&
+         std::memcmp(data, bs::kSignature.data(), bs::kSignature.size()) == 0;
 }
 
 // Rewrites the CRC of every chunk whose bytes lie inside the stream, in place.
@@ -33,7 +81,7 @@ inline bool has_signature(const std::uint8_t* data, std::size_t size) {
 // valid.
 inline std::uint32_t repair_checksums(std::uint8_t* data, std::size_t size) {
   std::uint32_t old_crc = 0;
-  if (!has_signature(data, size)) return old_crc;
+  if (!has_signature(data, size) || size < bs::kFileHeaderSize) return old_crc;
   std::size_t pos = bs::kFileHeaderSize;
   while (size - pos >= 12) {
     const std::uint32_t chunk_size = le32(data + pos);
@@ -47,11 +95,17 @@ inline std::uint32_t repair_checksums(std::uint8_t* data, std::size_t size) {
   return old_crc;
 }
 
-// fuzz_block_list: 7 bytes of face parameters, then the block list.
+// Both record targets can take their record's zstd content in the clear
+// ("plain"), compressed by the harness, so that mutations reach the parser
+// behind the zstd frame instead of breaking the frame.
+
+// fuzz_block_list: 7 bytes of face parameters, then the block list; plain:
+// then leb128(block_count) and the content.
 struct BlockListParams {
   static constexpr std::size_t kSize = 7;
   std::uint32_t width = 1, height = 1;
   std::uint8_t source_count = 2, motion_model = 0, max_block_log2 = 0;
+  bool plain = false;
 
   // Any bytes give parameters read_face() could pass on: sizes in
   // 1..16384 (the height shrunk to keep within kMaxPixels), 2 or 3 sources
@@ -61,7 +115,8 @@ struct BlockListParams {
     b.width = 1 + (std::uint32_t(p[0] | p[1] << 8) % bs::kMaxDimension);
     b.height = 1 + (std::uint32_t(p[2] | p[3] << 8) % bs::kMaxDimension);
     if (std::uint64_t(b.width) * b.height > kMaxPixels) b.height = std::uint32_t(kMaxPixels / b.width);
-    b.source_count = std::uint8_t(2 + p[4] % 2);
+    b.source_count = std::uint8_t(2 + (p[4] & 1));
+    b.plain = (p[4] & 2) != 0;
     b.motion_model = std::uint8_t(b.source_count == 3 ? 1 : p[5] % 2);
     b.max_block_log2 = std::uint8_t(p[6] % (bs::kMaxBlockLog2 + 1));
     return b;
@@ -71,26 +126,54 @@ struct BlockListParams {
     p[1] = std::uint8_t((width - 1) >> 8);
     p[2] = std::uint8_t(height - 1);
     p[3] = std::uint8_t((height - 1) >> 8);
-    p[4] = std::uint8_t(source_count - 2);
+    p[4] = std::uint8_t((source_count - 2) | (plain ? 2 : 0));
     p[5] = motion_model;
     p[6] = max_block_log2;
   }
 };
 
-// fuzz_keyframe: codec (0, 1, or 2 for an unknown one), width - 1 and
-// height - 1 (so 1..256), then the payload.
+// fuzz_keyframe: codec (0 lossless, 1 AV1, 2 an unknown one, 3 lossless
+// with plain residual planes), width - 1 and height - 1 (so 1..256), then
+// the payload.
 struct KeyframeParams {
   static constexpr std::size_t kSize = 3;
   std::uint8_t codec = 0;
   int width = 1, height = 1;
+  bool plain = false;
 
   static KeyframeParams read(const std::uint8_t* p) {
-    return {std::uint8_t(p[0] % 3), 1 + p[1], 1 + p[2]};
+    const int c = p[0] % 4;
+    return {std::uint8_t(c == 3 ? 0 : c), 1 + p[1], 1 + p[2], c == 3};
   }
   void write(std::uint8_t* p) const {
-    p[0] = codec;
+    p[0] = plain ? 3 : codec;
     p[1] = std::uint8_t(width - 1);
     p[2] = std::uint8_t(height - 1);
+  }
+};
+
+// fuzz_synthesize: BlockListParams, then resampling (bit 0), t and t2 (u32,
+// reduced into range), then with motion_model 1 the face's
+// source_count^2 endpoint params as in a FACE chunk (12 int64 each, clamped
+// into range), then the block list (or, plain, its content).
+struct SynthesisParams {
+  static constexpr std::size_t kSize = 9;
+  std::uint8_t resampling = 1;
+  std::uint32_t t = 0, t2 = 0;
+
+  static SynthesisParams read(const std::uint8_t* p, int source_count) {
+    SynthesisParams s;
+    s.resampling = p[0] & 1;
+    s.t = le32(p + 1) % (bs::kTOne + 1);
+    s.t2 = source_count == 3 ? le32(p + 5) % (bs::kTOne + 1 - s.t) : 0;
+    return s;
+  }
+  void write(std::uint8_t* p) const {
+    p[0] = resampling;
+    for (int i = 0; i < 4; ++i) {
+      p[1 + i] = std::uint8_t(t >> (8 * i));
+      p[5 + i] = std::uint8_t(t2 >> (8 * i));
+    }
   }
 };
 

@@ -1,8 +1,10 @@
 // Seeds for the fuzz targets that take one record rather than a stream:
 // every keyframe payload of a frame of at most 256 x 256 (fuzz_keyframe)
 // and every block list of a frame within kMaxPixels (fuzz_block_list) in
-// the given streams, each behind the parameter bytes its target reads.
-//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR STREAM...
+// the given streams, each behind the parameter bytes its target reads; and
+// the same records' zstd content in the clear, for the targets' plain mode;
+// and every such face with its endpoints at t = 1/3 (fuzz_synthesize).
+//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR STREAM...
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
+#include "mm/bitstream/byte_io.h"
 
 namespace {
 
@@ -32,23 +35,35 @@ std::size_t block_list_offset(const mm::bs::ChunkRef& c, mm::fuzz::BlockListPara
   if (p.source_count < 2 || p.source_count > 3 || c.size < at + 3) return 0;
   p.motion_model = c.payload[at];
   p.max_block_log2 = c.payload[at + 2];
-  const std::size_t end = at + 3 + (p.motion_model == 1 ? std::size_t(p.source_count) * p.source_count * 96 : 0);
+  const std::size_t end =
+      at + 3 + (p.motion_model == 1 ? std::size_t(p.source_count) * p.source_count * 96 : 0);
   return end <= c.size ? end : 0;
+}
+
+// The content of a zstd frame that declares its size, or nothing.
+std::vector<std::uint8_t> unzstd(const std::uint8_t* data, std::size_t size) {
+  const unsigned long long n = ZSTD_getFrameContentSize(data, size);
+  if (n == ZSTD_CONTENTSIZE_ERROR || n == ZSTD_CONTENTSIZE_UNKNOWN || n > (1u << 26)) return {};
+  std::vector<std::uint8_t> out(n);
+  if (ZSTD_isError(ZSTD_decompress(out.data(), out.size(), data, size))) out.clear();
+  return out;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR STREAM...\n", argv[0]);
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR STREAM...\n", argv[0]);
     return 2;
   }
-  const fs::path keyframes = argv[1], block_lists = argv[2];
+  const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3];
   fs::create_directories(keyframes);
   fs::create_directories(block_lists);
-  for (int i = 3; i < argc; ++i) {
+  fs::create_directories(views);
+  for (int i = 4; i < argc; ++i) {
     std::ifstream in(argv[i], std::ios::binary);
-    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                          std::istreambuf_iterator<char>()};
     mm::bs::StreamMap map;
     std::string error;
     if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) continue;  // invalid streams: no seeds
@@ -56,11 +71,18 @@ int main(int argc, char** argv) {
     const mm::bs::SequenceHeader& h = map.header;
     for (std::uint32_t id = 0; id < map.nodes.size(); ++id) {
       mm::bs::Node node;
-      if (h.width > 256 || h.height > 256 || !map.nodes[id].payload || !mm::bs::read_node(map.nodes[id], node, error))
+      if (h.width > 256 || h.height > 256 || !map.nodes[id].payload ||
+          !mm::bs::read_node(map.nodes[id], node, error))
         continue;
       std::vector<std::uint8_t> prefix(mm::fuzz::KeyframeParams::kSize);
       mm::fuzz::KeyframeParams{node.keyframe_codec, int(h.width), int(h.height)}.write(prefix.data());
-      write(keyframes / (stem + "_node" + std::to_string(id)), prefix, node.payload.data(), node.payload.size());
+      write(keyframes / (stem + "_node" + std::to_string(id)), prefix, node.payload.data(),
+            node.payload.size());
+      if (node.keyframe_codec != 0) continue;
+      const std::vector<std::uint8_t> residuals = unzstd(node.payload.data(), node.payload.size());
+      mm::fuzz::KeyframeParams{0, int(h.width), int(h.height), true}.write(prefix.data());
+      write(keyframes / (stem + "_node" + std::to_string(id) + "_plain"), prefix, residuals.data(),
+            residuals.size());
     }
     for (std::uint32_t id = 0; id < map.faces.size(); ++id) {
       mm::fuzz::BlockListParams p;
@@ -70,8 +92,29 @@ int main(int argc, char** argv) {
       if (!at || std::uint64_t(h.width) * h.height > mm::fuzz::kMaxPixels) continue;
       std::vector<std::uint8_t> prefix(mm::fuzz::BlockListParams::kSize);
       p.write(prefix.data());
-      write(block_lists / (stem + "_face" + std::to_string(id)), prefix, map.faces[id].payload + at,
-            map.faces[id].size - at);
+      const std::uint8_t* list = map.faces[id].payload + at;
+      write(block_lists / (stem + "_face" + std::to_string(id)), prefix, list, map.faces[id].size - at);
+      // Plain: leb128(block_count), then the content.
+      mm::bs::ByteReader r(list, map.faces[id].size - at);
+      mm::bs::ByteWriter plain;
+      plain.leb128(r.leb128());
+      r.leb128();  // content_size
+      plain.bytes(unzstd(r.position(), r.remaining()));
+      p.plain = true;
+      p.write(prefix.data());
+      write(block_lists / (stem + "_face" + std::to_string(id) + "_plain"), prefix, plain.data().data(),
+            plain.size());
+      // fuzz_synthesize: the same, with resampling, t, t2 and the endpoints
+      // (which end where the block list starts) in between.
+      std::vector<std::uint8_t> view(prefix);
+      view.resize(prefix.size() + mm::fuzz::SynthesisParams::kSize);
+      const std::uint8_t* face_bytes = map.faces[id].payload;
+      const std::size_t endpoints =
+          p.motion_model == 1 ? std::size_t(p.source_count) * p.source_count * 96 : 0;
+      mm::fuzz::SynthesisParams{face_bytes[at - endpoints - 2], 21845, p.source_count == 3 ? 21845u : 0u}
+          .write(view.data() + prefix.size());
+      view.insert(view.end(), face_bytes + at - endpoints, face_bytes + at);
+      write(views / (stem + "_face" + std::to_string(id)), view, plain.data().data(), plain.size());
     }
   }
   return 0;
