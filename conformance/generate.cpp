@@ -105,17 +105,9 @@ std::string first_error(const Bytes& bytes, std::string* md5_lines) {
         error = mmdec_last_error(c);
         break;
       }
-      mm::cli::Md5 md5;
-      for (std::uint32_t y = 0; y < p.height; ++y)
-        md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
-      if (md5_lines) {
-        static const char* hex = "0123456789abcdef";
-        for (std::uint8_t b : md5.finish()) {
-          *md5_lines += hex[b >> 4];
-          *md5_lines += hex[b & 15];
-        }
-        *md5_lines += "  " + std::to_string(i) + "\n";
-      }
+      if (md5_lines)
+        *md5_lines += mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height) + "  " +
+                      std::to_string(i) + "\n";
       mmdec_picture_unref(&p);
     }
   }
@@ -145,14 +137,15 @@ struct Suite {
     write_text(dir / "invalid" / (name + ".txt"), description + "\n");
     write_text(dir / "invalid" / (name + ".error"), error + "\n");
     total += bytes.size();
-    std::printf("%-28s %8zu bytes  %s\n    -> %s\n", name.c_str(), bytes.size(), description.c_str(), error.c_str());
+    std::printf("%-28s %8zu bytes  %s\n    -> %s\n", name.c_str(), bytes.size(), description.c_str(),
+                error.c_str());
   }
 };
 
 // A hand-made stream: two lossless 8x8 nodes and one face of `blocks`.
-Bytes tiny_face_stream(const std::vector<mm::bs::Block>& blocks, std::uint8_t motion_model,
-                       const std::vector<std::uint32_t>& ts,
-                       const std::function<void(mm::bs::Face&, std::vector<mm::bs::FrameRecord>&)>& edit = {}) {
+Bytes tiny_face_stream(
+    const std::vector<mm::bs::Block>& blocks, std::uint8_t motion_model, const std::vector<std::uint32_t>& ts,
+    const std::function<void(mm::bs::Face&, std::vector<mm::bs::FrameRecord>&)>& edit = {}) {
   mm::RgbImage a(8, 8), b(8, 8);
   for (std::size_t i = 0; i < a.pixels.size(); ++i) {
     a.pixels[i] = std::uint8_t(i * 7);
@@ -244,7 +237,8 @@ int main(int argc, char** argv) {
     using mm::scene::PathKind;
 
     const Rendered slide = render(PathKind::slide, 60, 9, 96, 64);
-    suite.valid("lossless_slide_linear", "lossless keyframes; slide: linear trajectories only; bilinear; 3 arcs",
+    suite.valid("lossless_slide_linear",
+                "lossless keyframes; slide: linear trajectories only; bilinear; 3 arcs",
                 encode(slide, [](auto& s) {
                   s.keyint = 4;
                   s.keyframe.lossless = true;
@@ -270,7 +264,8 @@ int main(int argc, char** argv) {
                   s.arc.motion_model = 1;
                 }));
     const Rendered deep = render(PathKind::slide, 60, 3, 260, 140);
-    suite.valid("quadtree_all_depths", "260x140 (no block size divides it), 256-pixel roots: blocks of 1 to 128",
+    suite.valid("quadtree_all_depths",
+                "260x140 (no block size divides it), 256-pixel roots: blocks of 1 to 128",
                 encode(deep, [](auto& s) {
                   s.keyint = 2;
                   s.keyframe.lossless = true;
@@ -323,11 +318,12 @@ int main(int argc, char** argv) {
 
     // Hand-made edge cases.
     const std::int32_t cmax = mm::bs::kMaxCoefficient;
-    suite.valid("largest_offsets",
-                "coefficients at +-2^20 (1/16 px) and t at 0, 1/2 and 1: blocks far outside the frame, holes",
-                tiny_face_stream({blk(0, 0, 2, 0, cmax, -cmax, -cmax, cmax, 100), blk(4, 4, 2, 0, 0, 0, 0, 0, 200),
-                                  blk(0, 0, 3, 1, -cmax, cmax, cmax, -cmax, 300), blk(4, 0, 2, 0, 16, 0, 0, 0, 50)},
-                                 0, {0, 32768, 65536}));
+    suite.valid(
+        "largest_offsets",
+        "coefficients at +-2^20 (1/16 px) and t at 0, 1/2 and 1: blocks far outside the frame, holes",
+        tiny_face_stream({blk(0, 0, 2, 0, cmax, -cmax, -cmax, cmax, 100), blk(4, 4, 2, 0, 0, 0, 0, 0, 200),
+                          blk(0, 0, 3, 1, -cmax, cmax, cmax, -cmax, 300), blk(4, 0, 2, 0, 16, 0, 0, 0, 50)},
+                         0, {0, 32768, 65536}));
     suite.valid("t_at_0_and_1", "in-betweens at exactly t = 0 and t = 1, both resamplings",
                 tiny_face_stream({blk(0, 0, 3, 0, 24, 8, 0, 0, 10), blk(0, 0, 3, 1, -24, -8, 0, 0, 10)}, 0,
                                  {0, 65536, 1, 65535}));
@@ -336,7 +332,8 @@ int main(int argc, char** argv) {
       auto b0 = blk(0, 0, 3, 0, 0, 0, 0, 0, 10);
       b0.parallax = 65535;
       auto b1 = blk(0, 0, 2, 1, 0, 0, 0, 0, 20);
-      suite.valid("projective_extremes", "projective params at the edges of their ranges; anchors behind the camera",
+      suite.valid("projective_extremes",
+                  "projective params at the edges of their ranges; anchors behind the camera",
                   tiny_face_stream({b0, b1}, 1, {100, 40000}, [](mm::bs::Face&, auto& frames) {
                     auto& p = frames[1].projective;
                     p[0].m[0] = p[0].m[4] = mm::bs::kMaxProjectiveLinear;
@@ -350,7 +347,9 @@ int main(int argc, char** argv) {
       // A three-source face on a 2x2 lattice of viewpoints.
       const Rendered grid = render(PathKind::grid, 4, 4, 64, 48, {2, 2});
       std::vector<mm::enc::SourceView> sources;
-      for (int i : {0, 1, 2}) sources.push_back({&grid.frames[std::size_t(i)].color, &grid.frames[std::size_t(i)].depth, grid.cameras[std::size_t(i)]});
+      for (int i : {0, 1, 2})
+        sources.push_back({&grid.frames[std::size_t(i)].color, &grid.frames[std::size_t(i)].depth,
+                           grid.cameras[std::size_t(i)]});
       // Targets: the centroid, an edge midpoint, and node 3's corner (outside the triangle).
       std::vector<mm::enc::FaceTarget> targets;
       auto mid = [&](double w1, double w2) {
@@ -383,7 +382,8 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < targets.size(); ++k)
         w.frame(mm::bs::face_frame(std::uint32_t(3 + k), 0, targets[k].t, face.projective[k], targets[k].t2));
       suite.valid("three_source_lattice",
-                  "a three-source face on a 2x2 viewpoint lattice: barycentric blends incl. a node itself", w.finish());
+                  "a three-source face on a 2x2 viewpoint lattice: barycentric blends incl. a node itself",
+                  w.finish());
     }
 
     // Invalid streams.
@@ -391,7 +391,8 @@ int main(int argc, char** argv) {
       s.keyint = 4;
       s.keyframe.lossless = true;
     });
-    suite.invalid("truncated", "the stream cut in half", Bytes(good.begin(), good.begin() + std::ptrdiff_t(good.size() / 2)));
+    suite.invalid("truncated", "the stream cut in half",
+                  Bytes(good.begin(), good.begin() + std::ptrdiff_t(good.size() / 2)));
     {
       Bytes b = good;
       b[find_chunk(b, "FACE") + 20] ^= 0x01;
@@ -413,7 +414,8 @@ int main(int argc, char** argv) {
     suite.invalid("offset_out_of_range", "a block coefficient of 2^20 + 1 (1/16 px): far outside any frame",
                   tiny_face_stream({blk(0, 0, 3, 0, cmax + 1, 0, 0, 0, 10)}, 0, {32768}));
     {
-      Bytes b = tiny_face_stream({blk(0, 0, 3, 0, 16, 0, 0, 0, 10), blk(0, 0, 3, 1, -16, 0, 0, 0, 10)}, 0, {32768});
+      Bytes b =
+          tiny_face_stream({blk(0, 0, 3, 0, 16, 0, 0, 0, 10), blk(0, 0, 3, 1, -16, 0, 0, 0, 10)}, 0, {32768});
       // block_count is the first byte of the block list, after the face
       // header (id, count, 2 node ids, motion, resampling, root size).
       const std::size_t face = find_chunk(b, "FACE");
@@ -438,7 +440,8 @@ int main(int argc, char** argv) {
       w.node(node_of(0, 0, img, true));
       w.frame(mm::bs::node_frame(0, 0));
       w.frame(mm::bs::node_frame(1, 2));
-      suite.invalid("frame_names_unsent_node", "a frame record naming a node that was never sent", w.finish());
+      suite.invalid("frame_names_unsent_node", "a frame record naming a node that was never sent",
+                    w.finish());
     }
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {

@@ -51,13 +51,7 @@ std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std
       error = mmdec_last_error(c);
       break;
     }
-    mm::cli::Md5 md5;
-    for (std::uint32_t y = 0; y < p.height; ++y) md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
-    static const char* hex = "0123456789abcdef";
-    for (std::uint8_t b : md5.finish()) {
-      lines += hex[b >> 4];
-      lines += hex[b & 15];
-    }
+    lines += mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height);
     lines += "  " + std::to_string(i) + "\n";
     mmdec_picture_unref(&p);
   }
@@ -138,7 +132,8 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
         seen.insert("block size " + std::to_string(1 << b.size_log2));
         if (b.has_quadratic) seen.insert("quadratic");
         if (f.motion_model == 0 && !b.has_quadratic && (b.linear_x || b.linear_y)) seen.insert("linear");
-        if (std::abs(b.linear_x) == mm::bs::kMaxCoefficient || std::abs(b.quadratic_y) == mm::bs::kMaxCoefficient)
+        if (std::abs(b.linear_x) == mm::bs::kMaxCoefficient ||
+            std::abs(b.quadratic_y) == mm::bs::kMaxCoefficient)
           seen.insert("largest coefficients");
       }
     }
@@ -149,10 +144,25 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       if (fr.t2 > 0) seen.insert("t2 > 0");
     }
   }
-  std::vector<std::string> want = {"size 1x1", "odd size", "width no block size divides", "keyframe codec 0",
-                                   "keyframe codec 1", "2 sources", "3 sources", "motion model 0", "motion model 1",
-                                   "resampling 0", "resampling 1", "face without blocks", "quadratic", "linear",
-                                   "largest coefficients", "t = 0", "t = 1", "t2 > 0", "absent leaves"};
+  std::vector<std::string> want = {"size 1x1",
+                                   "odd size",
+                                   "width no block size divides",
+                                   "keyframe codec 0",
+                                   "keyframe codec 1",
+                                   "2 sources",
+                                   "3 sources",
+                                   "motion model 0",
+                                   "motion model 1",
+                                   "resampling 0",
+                                   "resampling 1",
+                                   "face without blocks",
+                                   "quadratic",
+                                   "linear",
+                                   "largest coefficients",
+                                   "t = 0",
+                                   "t = 1",
+                                   "t2 > 0",
+                                   "absent leaves"};
   for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
   for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
 }

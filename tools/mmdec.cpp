@@ -38,17 +38,7 @@ mm::RgbImage to_image(const MmdecPicture& p) {
 
 // MD5 of the visible area: rows top to bottom, R, G, B per pixel (spec.md 5.5).
 std::string picture_md5(const MmdecPicture& p) {
-  mm::cli::Md5 md5;
-  for (std::uint32_t y = 0; y < p.height; ++y)
-    md5.update(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3);
-  const auto digest = md5.finish();
-  static const char* hex = "0123456789abcdef";
-  std::string s;
-  for (std::uint8_t b : digest) {
-    s += hex[b >> 4];
-    s += hex[b & 15];
-  }
-  return s;
+  return mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height);
 }
 
 std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_range(const std::string& text,

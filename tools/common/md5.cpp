@@ -132,7 +132,17 @@ std::array<std::uint8_t, 16> Md5::finish() {
 std::string md5_hex(const void* data, std::size_t n) {
   Md5 md5;
   md5.update(data, n);
-  const std::array<std::uint8_t, 16> digest = md5.finish();
+  return to_hex(md5.finish());
+}
+
+std::string md5_of_rows(const std::uint8_t* data, std::ptrdiff_t stride, std::size_t row_bytes,
+                        std::size_t rows) {
+  Md5 md5;
+  for (std::size_t y = 0; y < rows; ++y) md5.update(data + std::ptrdiff_t(y) * stride, row_bytes);
+  return to_hex(md5.finish());
+}
+
+std::string to_hex(const std::array<std::uint8_t, 16>& digest) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string hex;
   hex.reserve(32);

@@ -33,4 +33,12 @@ class Md5 {
 // The digest of data[0, n) as 32 lowercase hex digits.
 std::string md5_hex(const void* data, std::size_t n);
 
+// A digest as 32 lowercase hex digits.
+std::string to_hex(const std::array<std::uint8_t, 16>& digest);
+
+// The MD5 of a picture's visible area as spec.md 5.5 defines it: `rows` rows
+// of `row_bytes` bytes, `stride` bytes apart, padding excluded.
+std::string md5_of_rows(const std::uint8_t* data, std::ptrdiff_t stride, std::size_t row_bytes,
+                        std::size_t rows);
+
 }  // namespace mm::cli
