@@ -146,6 +146,27 @@ TEST(CodecStream, EveryTruncationAndSampledBitFlipsAreReported) {
   EXPECT_GT(rejected, 2900u);
 }
 
+TEST(CodecStream, AContextThatFailedToOpenDecodesNothing) {
+  const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::slide, 60, 3, 16, 16);
+  mm::enc::SequenceSettings s;
+  s.keyint = 2;
+  mm::enc::SequenceStats stats;
+  const auto bytes = mm::enc::encode_sequence(seq->source(), s, stats);
+  MmdecSettings settings;
+  mmdec_default_settings(&settings);
+  settings.max_pixels = 10;  // the 16x16 stream is over the limit
+  MmdecContext* c = nullptr;
+  EXPECT_LT(mmdec_open(&c, bytes.data(), bytes.size(), &settings), 0);
+  ASSERT_NE(c, nullptr);
+  EXPECT_NE(std::string(mmdec_last_error(c)).find("pixel limit"), std::string::npos) << mmdec_last_error(c);
+  MmdecPicture p;
+  EXPECT_EQ(mmdec_decode_frame(c, 0, &p), MMDEC_ERR(EINVAL));
+  EXPECT_EQ(mmdec_synthesize(c, 0, 100, &p), MMDEC_ERR(EINVAL));
+  MmdecStreamInfo info;
+  EXPECT_EQ(mmdec_get_info(c, &info), MMDEC_ERR(EINVAL));
+  mmdec_close(&c);
+}
+
 TEST(CodecStream, DamagedChunkIsNamed) {
   const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::slide, 60, 5, 24, 16);
   mm::enc::SequenceSettings s;

@@ -11,6 +11,9 @@
 struct MmdecContext {
   mm::dec::StreamDecoder decoder;
   std::string last_error;
+  // A context whose open failed only answers mmdec_last_error(): its stream
+  // was not (fully) validated, so nothing may be decoded from it.
+  bool opened = false;
 };
 
 namespace {
@@ -74,12 +77,13 @@ int mmdec_open(MmdecContext** out, const uint8_t* data, size_t size, const Mmdec
   return guarded(c, [&] {
     c->decoder.threads = s->n_threads > 0 ? s->n_threads : 1;
     if (!c->decoder.open(data, size, s->max_pixels, c->last_error)) return MMDEC_ERR(EBADMSG);
+    c->opened = true;
     return 0;
   });
 }
 
 int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
-  if (!c || !info) return MMDEC_ERR(EINVAL);
+  if (!c || !c->opened || !info) return MMDEC_ERR(EINVAL);
   std::memset(info, 0, sizeof *info);
   const mm::bs::SequenceHeader& h = c->decoder.map().header;
   info->width = h.width;
@@ -95,7 +99,7 @@ int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
 }
 
 int mmdec_get_frame_info(const MmdecContext* c, uint32_t frame_index, MmdecFrameInfo* info) {
-  if (!c || !info || frame_index >= c->decoder.map().frames.size()) return MMDEC_ERR(EINVAL);
+  if (!c || !c->opened || !info || frame_index >= c->decoder.map().frames.size()) return MMDEC_ERR(EINVAL);
   const mm::bs::FrameRecord& f = c->decoder.map().frames[frame_index];
   info->kind = f.type == mm::bs::FrameType::node ? MMDEC_FRAME_NODE : MMDEC_FRAME_FACE;
   info->ref_id = f.ref_id;
@@ -104,7 +108,7 @@ int mmdec_get_frame_info(const MmdecContext* c, uint32_t frame_index, MmdecFrame
 }
 
 int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out) {
-  if (!c || !out) return MMDEC_ERR(EINVAL);
+  if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, sizeof *out);
   return guarded(c, [&] {
     mm::RgbImage img;
@@ -114,7 +118,7 @@ int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out)
 }
 
 int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture* out) {
-  if (!c || !out) return MMDEC_ERR(EINVAL);
+  if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, sizeof *out);
   return guarded(c, [&] {
     mm::RgbImage img;
