@@ -38,6 +38,12 @@ struct Candidate {
 
 FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
                      std::vector<std::uint16_t>& labels) {
+  FillScratch scratch;
+  return fill_holes(image, coverage, labels, scratch);
+}
+
+FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage, std::vector<std::uint16_t>& labels,
+                     FillScratch& scratch) {
   FillStats stats;
   const int w = image.width, h = image.height;
   const std::size_t n = coverage.size();
@@ -45,8 +51,16 @@ FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
   if (stats.holes == 0 || stats.holes == n) return stats;  // nothing to do, or nothing to fill from
 
   // left/right per pixel from the rows, up/down from the columns.
-  std::vector<std::int32_t> left(n), right(n), up(n), down(n);
-  std::vector<std::uint8_t> filled_now(n), rgb_now(n * 3);
+  // resize() keeps capacity; every entry is written before it is read.
+  for (auto* v : {&scratch.left, &scratch.right, &scratch.up, &scratch.down}) v->resize(n);
+  scratch.filled_now.resize(n);
+  scratch.rgb_now.resize(n * 3);
+  std::vector<std::int32_t>& left = scratch.left;
+  std::vector<std::int32_t>& right = scratch.right;
+  std::vector<std::int32_t>& up = scratch.up;
+  std::vector<std::int32_t>& down = scratch.down;
+  std::vector<std::uint8_t>& filled_now = scratch.filled_now;
+  std::vector<std::uint8_t>& rgb_now = scratch.rgb_now;
   std::size_t remaining = stats.holes;
   while (remaining > 0) {
     ++stats.rounds;

@@ -20,7 +20,18 @@ struct FillStats {
   std::size_t rounds = 0;  // passes made; 0 when there was nothing to fill
 };
 
+// Working memory of the fill, kept between frames so a decoder in steady
+// state does not allocate per frame.
+struct FillScratch {
+  std::vector<std::int32_t> left, right, up, down;
+  std::vector<std::uint8_t> filled_now, rgb_now;
+};
+
 // `coverage` and `labels` (one per pixel) are updated as pixels are filled.
+FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage, std::vector<std::uint16_t>& labels,
+                     FillScratch& scratch);
+
+// The same with scratch of its own, for one-off use (tests, references).
 FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
                      std::vector<std::uint16_t>& labels);
 

@@ -24,7 +24,7 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   for (int s = 0; s < kMaxSources; ++s) weights[s] = params.sources[s].weight;
   stats.uncovered = canvas.resolve(weights, out);
   if (options.fill && stats.uncovered > 0) {
-    stats.fill = fill_holes(out, canvas.coverage(), canvas.labels());
+    stats.fill = fill_holes(out, canvas.coverage(), canvas.labels(), scratch.fill);
   }
   return stats;
 }

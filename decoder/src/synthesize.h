@@ -26,6 +26,7 @@ struct SynthesisStats {
 // Reusable state, so decoding a sequence allocates only for its first frame.
 struct SynthesisScratch {
   Canvas canvas;
+  FillScratch fill;
 };
 
 SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const> sources,
