@@ -5,6 +5,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 add_library(mm_bitstream STATIC
   src/block_list.cpp
+  src/concatenate.cpp
   src/crc32.cpp
   src/stream.cpp)
 target_include_directories(mm_bitstream PUBLIC include)

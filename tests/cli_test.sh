@@ -58,5 +58,25 @@ if "$bin/mmdec" cut.mmv --md5 -q > /dev/null 2> err.txt; then fail "mmdec accept
 grep -q "truncated" err.txt || fail "truncation not reported: $(cat err.txt)"
 if "$bin/mmdec" orbit.mmv --y4m out.y4m --frames 2:99 -q 2> err.txt; then fail "bad --frames accepted"; fi
 [ ! -e out.y4m ] || fail "a failed run left out.y4m"
+
+# Segments: encoded apart (mmenc --frames) and joined (mmcat), the stream
+# decodes to the segments' frames in order; a bad segment is named.
+"$bin/mmenc" scene/transforms.json -o seg0.mmv --frames 0:3 --keyint 4 --lossless -q
+"$bin/mmenc" scene/transforms.json -o seg1.mmv --frames 4: --keyint 4 --lossless -q
+"$bin/mmcat" seg0.mmv seg1.mmv -o joined.mmv -q
+"$bin/mmdec" seg0.mmv --md5 -q > seg.md5
+"$bin/mmdec" seg1.mmv --md5 -q | awk '{ print $1 "  " $2 + 4 }' >> seg.md5
+"$bin/mmdec" joined.mmv --md5 -q > joined.md5
+cmp -s seg.md5 joined.md5 || fail "the joined stream differs from its segments"
+"$bin/mmdec" joined.mmv --psnr scene/transforms.json -q > joined.txt || fail "joined stream does not match the 10 originals"
+if "$bin/mmenc" scene/transforms.json -o never.mmv --frames 5:20 -q 2> err.txt; then fail "--frames past the end accepted"; fi
+grep -q "5:20" err.txt || fail "bad --frames not named: $(cat err.txt)"
+if "$bin/mmcat" seg0.mmv cut.mmv -o never.mmv -q 2> err.txt; then fail "mmcat accepted a truncated segment"; fi
+grep -q "cut.mmv" err.txt || fail "mmcat did not name the bad segment: $(cat err.txt)"
+[ ! -e never.mmv ] || fail "a failed mmcat left its output"
+cp seg1.mmv seg1.copy
+if "$bin/mmcat" seg0.mmv seg1.mmv -o seg1.mmv -q 2> err.txt; then fail "mmcat wrote over its input"; fi
+cmp -s seg1.mmv seg1.copy || fail "a refused mmcat changed its input"
+
 ls | grep -q '\.tmp\|\.part' && fail "temporary files left behind: $(ls)"
 echo "cli_test: all checks passed"

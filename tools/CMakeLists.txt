@@ -32,3 +32,7 @@ add_executable(mmdec mmdec.cpp)
 target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_metrics CLI11::CLI11
   nlohmann_json::nlohmann_json)
 mm_project_warnings(mmdec)
+
+add_executable(mmcat mmcat.cpp)
+target_link_libraries(mmcat PRIVATE mm_bitstream mm_imageio CLI11::CLI11)
+mm_project_warnings(mmcat)

@@ -41,24 +41,6 @@ std::string picture_md5(const MmdecPicture& p) {
   return mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height);
 }
 
-std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_range(const std::string& text,
-                                                                   std::uint32_t count) {
-  std::uint32_t a = 0, b = count - 1;
-  const auto colon = text.find(':');
-  try {
-    if (colon == std::string::npos) {
-      a = b = std::uint32_t(std::stoul(text));
-    } else {
-      if (colon > 0) a = std::uint32_t(std::stoul(text.substr(0, colon)));
-      if (colon + 1 < text.size()) b = std::uint32_t(std::stoul(text.substr(colon + 1)));
-    }
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  if (a > b || b >= count) return std::nullopt;
-  return std::pair{a, b};
-}
-
 struct Md5Expectation {
   std::vector<std::pair<std::uint32_t, std::string>> lines;
 };
@@ -156,7 +138,7 @@ int main(int argc, char** argv) {
 
   std::uint32_t first = 0, last = info.frame_count - 1;
   if (!frames_text.empty()) {
-    const auto range = parse_range(frames_text, info.frame_count);
+    const auto range = mm::cli::parse_range(frames_text, info.frame_count);
     if (!range) {
       std::fprintf(stderr, "mmdec: --frames '%s' is not a range inside 0:%u\n", frames_text.c_str(),
                    info.frame_count - 1);

@@ -99,6 +99,9 @@ int main(int argc, char** argv) {
   app.add_flag("--nearest", nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
   app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
+  std::string frames_text;
+  app.add_option("--frames", frames_text,
+                 "Encode only frames A:B (inclusive) as a closed segment; join segments with mmcat");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   CLI11_PARSE(app, argc, argv);
 
@@ -147,18 +150,30 @@ int main(int argc, char** argv) {
                    seq.width, seq.height);
       return 1;
     }
+    // A segment is a stream of its own whose frame 0 is input frame `first`.
+    std::size_t first = 0, count = seq.frames.size();
+    if (!frames_text.empty()) {
+      const auto range = mm::cli::parse_range(frames_text, std::uint32_t(seq.frames.size()));
+      if (!range) {
+        std::fprintf(stderr, "mmenc: --frames '%s' is not a range inside 0:%zu of %s\n", frames_text.c_str(),
+                     seq.frames.size() - 1, input.c_str());
+        return 2;
+      }
+      first = range->first;
+      count = std::size_t(range->second - range->first) + 1;
+    }
     mm::enc::FrameSource source;
-    source.frame_count = seq.frames.size();
+    source.frame_count = count;
     source.width = seq.width;
     source.height = seq.height;
-    source.camera = [&](std::size_t i) { return seq.frames[i].camera; };
+    source.camera = [&](std::size_t i) { return seq.frames[first + i].camera; };
     source.load = [&](std::size_t i, mm::RgbImage& color, mm::DepthImage& depth) {
-      mm::input::FrameData f = mm::input::load_frame(seq, i);
+      mm::input::FrameData f = mm::input::load_frame(seq, first + i);
       color = std::move(f.color);
       depth = std::move(f.depth);
     };
     source.lattice = [&](std::size_t i) {
-      return std::pair{seq.frames[i].lattice_col, seq.frames[i].lattice_row};
+      return std::pair{seq.frames[first + i].lattice_col, seq.frames[first + i].lattice_row};
     };
     mm::cli::Progress bar("mmenc", !quiet && isatty(STDERR_FILENO) != 0);
     mm::enc::SequenceStats stats;

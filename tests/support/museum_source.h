@@ -15,15 +15,18 @@ struct MuseumSequence {
   std::vector<scene::RenderedFrame> frames;
   std::vector<Camera> cameras;
 
-  enc::FrameSource source() const {
+  enc::FrameSource source() const { return source(0, frames.size()); }
+
+  // Frames first .. first + count - 1 as a sequence of their own (a segment).
+  enc::FrameSource source(std::size_t first, std::size_t count) const {
     enc::FrameSource s;
-    s.frame_count = frames.size();
+    s.frame_count = count;
     s.width = frames.front().color.width;
     s.height = frames.front().color.height;
-    s.camera = [this](std::size_t i) { return cameras[i]; };
-    s.load = [this](std::size_t i, RgbImage& c, DepthImage& d) {
-      c = frames[i].color;
-      d = frames[i].depth;
+    s.camera = [this, first](std::size_t i) { return cameras[first + i]; };
+    s.load = [this, first](std::size_t i, RgbImage& c, DepthImage& d) {
+      c = frames[first + i].color;
+      d = frames[first + i].depth;
     };
     return s;
   }

@@ -1,9 +1,11 @@
 // Small helpers shared by the command-line programs.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace mm::cli {
 
@@ -25,6 +27,30 @@ inline std::optional<Size2> parse_size(const std::string& text, int limit = 6553
   } catch (const std::exception&) {
     return std::nullopt;
   }
+}
+
+// Parses a frame range "A:B" (inclusive), "A:", ":B" or "N" against `count`
+// frames; nullopt unless 0 <= A <= B < count and both are plain decimals.
+inline std::optional<std::pair<std::uint32_t, std::uint32_t>> parse_range(const std::string& text,
+                                                                          std::uint32_t count) {
+  if (count == 0) return std::nullopt;
+  auto number = [](const std::string& part, std::uint32_t& v) {
+    if (part.empty() || part.size() > 9 || part.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    v = std::uint32_t(std::stoul(part));
+    return true;
+  };
+  std::uint32_t a = 0, b = count - 1;
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) {
+    if (!number(text, a)) return std::nullopt;
+    b = a;
+  } else {
+    if (colon > 0 && !number(text.substr(0, colon), a)) return std::nullopt;
+    if (colon + 1 < text.size() && !number(text.substr(colon + 1), b)) return std::nullopt;
+  }
+  if (a > b || b >= count) return std::nullopt;
+  return std::pair{a, b};
 }
 
 // A one-line progress bar on stderr, drawn only when stderr is a terminal.

@@ -30,6 +30,11 @@ class StreamWriter {
   void node(const Node& node);
   void face(const Face& face, int zstd_level = 19);
   void frame(const FrameRecord& frame);
+  // A NODE or FACE record whose payload is already serialised (concatenation
+  // copies them from other streams).
+  void record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload) {
+    chunk(type, id, payload);
+  }
   // Appends INDX and SEND and returns the whole stream.
   std::vector<std::uint8_t> finish();
 
