@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -39,7 +40,13 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"quadratic_blocks", s.quadratic_blocks},
           {"projective_faces", s.projective_faces},
           {"priority_violations", s.priority_violations},
+          {"keyframe_quality", s.keyframe_quality},
+          {"target_met", s.target_met},
           {"encode_seconds", s.seconds}};
+}
+
+double kbps(std::size_t bytes, std::size_t frames, const mm::enc::SequenceSettings& s) {
+  return frames ? 8.0 * double(bytes) / 1000.0 / (double(frames) * s.fps_den / s.fps_num) : 0.0;
 }
 
 }  // namespace
@@ -82,6 +89,11 @@ int main(int argc, char** argv) {
   app.add_option("--quality", quality, "Lossy keyframe quality, 0..100 (AV1 intra)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
+  double bitrate_kbps = 0;
+  app.add_option("--bitrate", bitrate_kbps,
+                 "Size target, kbit/s at the frame rate: keyframes placed as for --psnr-target, then the "
+                 "highest --quality whose stream fits")
+      ->check(CLI::PositiveNumber);
   app.add_option("--speed", speed, "AV1 encoder speed (libaom cpu-used), 0..9")
       ->capture_default_str()
       ->check(CLI::Range(0, 9));
@@ -175,6 +187,14 @@ int main(int argc, char** argv) {
     source.lattice = [&](std::size_t i) {
       return std::pair{seq.frames[first + i].lattice_col, seq.frames[first + i].lattice_row};
     };
+    if (bitrate_kbps > 0) {
+      if (lossless) {
+        std::fprintf(stderr, "mmenc: --bitrate needs lossy keyframes; drop --lossless\n");
+        return 2;
+      }
+      const double seconds = double(count) * settings.fps_den / settings.fps_num;
+      settings.target_bytes = std::size_t(std::max(1.0, bitrate_kbps * 1000.0 / 8.0 * seconds));
+    }
     mm::cli::Progress bar("mmenc", !quiet && isatty(STDERR_FILENO) != 0);
     mm::enc::SequenceStats stats;
     const std::vector<std::uint8_t> stream = mm::enc::encode_sequence(
@@ -185,11 +205,24 @@ int main(int argc, char** argv) {
     if (!quiet)
       std::printf(
           "mmenc: %zu frames (%zu keyframes) -> %s: %zu bytes (keyframes %zu, maps %zu, other %zu), "
-          "%.0f bytes/frame, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
+          "%.0f bytes/frame, %.1f kbit/s, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
           stats.frames, stats.keyframes, output.c_str(), stats.bytes_total, stats.bytes_keyframes,
-          stats.bytes_maps, stats.bytes_other, double(stats.bytes_total) / double(stats.frames), stats.blocks,
+          stats.bytes_maps, stats.bytes_other, double(stats.bytes_total) / double(stats.frames),
+          kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
           stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
           stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
+    if (settings.target_bytes > 0) {
+      if (stats.target_met) {
+        if (!quiet)
+          std::printf("mmenc: --bitrate %.1f: reached %.1f kbit/s with keyframe quality %d\n", bitrate_kbps,
+                      kbps(stats.bytes_total, stats.frames, settings), stats.keyframe_quality);
+      } else {
+        std::fprintf(stderr,
+                     "mmenc: warning: --bitrate %.1f is out of reach with these keyframes: %.1f kbit/s at "
+                     "keyframe quality 0 (a lower --psnr-target places fewer keyframes)\n",
+                     bitrate_kbps, kbps(stats.bytes_total, stats.frames, settings));
+      }
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mmenc: %s\n", e.what());
     return 1;

@@ -1,5 +1,6 @@
 #include "mm/enc/sequence_encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -31,26 +32,36 @@ std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint)
   return keys;
 }
 
-std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
-                                          SequenceStats& stats, const EncodeProgress& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  stats = SequenceStats{};
-  if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
-  // Half the progress bar for planning, half for coding keyframes.
-  const std::size_t total = source.frame_count;
-  const KeyframePlan plan = settings.adaptive_keyframes ? plan_adaptive(source, settings,
-                                                                        [&](std::size_t k) {
-                                                                          if (progress)
-                                                                            progress(k / 2, total);
-                                                                        })
-                                                        : plan_fixed(source, settings);
-  const std::vector<std::size_t>& keys = plan.keys;
-  stats.frames = source.frame_count;
-  stats.keyframes = keys.size();
-  stats.faces = plan.arcs.size();
-  stats.keyframe_indices = keys;
-  stats.arcs_tried = plan.arcs_tried;
+namespace {
 
+// Every keyframe of the plan, coded with `settings`.
+std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const std::vector<std::size_t>& keys,
+                                            const KeyframeSettings& settings,
+                                            const std::function<void(std::size_t)>& done = {}) {
+  std::vector<EncodedKeyframe> coded;
+  coded.reserve(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    RgbImage color;
+    DepthImage depth;
+    source.load(keys[k], color, depth);
+    coded.push_back(encode_keyframe(color, settings));
+    if (done) done(k);
+  }
+  return coded;
+}
+
+std::size_t payload_bytes(const std::vector<EncodedKeyframe>& coded) {
+  std::size_t n = 0;
+  for (const EncodedKeyframe& c : coded) n += c.payload.size();
+  return n;
+}
+
+// The stream of a planned sequence with its keyframes coded; fills the size
+// figures of `stats`.
+std::vector<std::uint8_t> write_stream(const FrameSource& source, const SequenceSettings& settings,
+                                       const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
+                                       SequenceStats& stats) {
+  const std::vector<std::size_t>& keys = plan.keys;
   bs::SequenceHeader header;
   header.width = std::uint32_t(source.width);
   header.height = std::uint32_t(source.height);
@@ -60,27 +71,25 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   header.node_count = std::uint32_t(keys.size());
   header.face_count = std::uint32_t(plan.arcs.size());
   bs::StreamWriter writer(header);
+  stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = 0;
+  stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
+  stats.priority_violations = 0;
 
   auto write_node = [&](std::size_t k) {
     const std::size_t frame = keys[k];
-    RgbImage color;
-    DepthImage depth;
-    source.load(frame, color, depth);
     bs::Node node;
     node.node_id = std::uint32_t(k);
     node.frame_index = std::uint32_t(frame);
     node.camera = node_camera(source.camera(frame));
     if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(frame);
-    const EncodedKeyframe coded = encode_keyframe(color, settings.keyframe);
-    node.keyframe_codec = coded.codec;
-    node.payload = coded.payload;
+    node.keyframe_codec = coded[k].codec;
+    node.payload = coded[k].payload;
     std::size_t before = writer.size();
     writer.node(node);
     stats.bytes_keyframes += writer.size() - before;
     before = writer.size();
     writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k)));
     stats.bytes_other += writer.size() - before;
-    if (progress) progress(total / 2 + (frame + 1) / 2, total);
   };
 
   write_node(0);
@@ -114,6 +123,74 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   std::vector<std::uint8_t> bytes = writer.finish();
   stats.bytes_other += bytes.size() - before + bs::kFileHeaderSize;
   stats.bytes_total = bytes.size();
+  return bytes;
+}
+
+// --bitrate: the highest keyframe quality whose stream fits in target_bytes.
+// Everything but the keyframe payloads is fixed by the plan, so one stream
+// written with empty payloads gives that part, and the search codes only
+// keyframes. Sizes grow with quality nearly always; where they do not, the
+// bisection still ends on a quality that fits (or on 0).
+std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
+                                                     const SequenceSettings& settings,
+                                                     const KeyframePlan& plan, SequenceStats& stats,
+                                                     const EncodeProgress& progress) {
+  SequenceStats scratch;
+  const std::vector<EncodedKeyframe> empty(plan.keys.size(), EncodedKeyframe{1, {}});
+  const std::size_t fixed = write_stream(source, settings, plan, empty, scratch).size();
+  KeyframeSettings ks = settings.keyframe;
+  // Bisection for the largest quality that fits. When none does, the last
+  // one tried is quality 0, the smallest stream there is.
+  int lo = 0, hi = 100, best_quality = -1, step = 0;
+  std::vector<EncodedKeyframe> best, last;
+  while (lo <= hi) {
+    ks.quality = (lo + hi + 1) / 2;
+    last = code_keyframes(source, plan.keys, ks);
+    if (progress)
+      progress(std::min(source.frame_count, source.frame_count * (8 + ++step) / 16), source.frame_count);
+    if (fixed + payload_bytes(last) <= settings.target_bytes) {
+      best = std::move(last);
+      best_quality = ks.quality;
+      lo = ks.quality + 1;
+    } else {
+      hi = ks.quality - 1;
+    }
+  }
+  stats.target_met = best_quality >= 0;
+  stats.keyframe_quality = std::max(best_quality, 0);
+  return stats.target_met ? best : last;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
+                                          SequenceStats& stats, const EncodeProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  stats = SequenceStats{};
+  if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
+  if (settings.target_bytes > 0 && settings.keyframe.lossless)
+    throw std::invalid_argument("a size target needs lossy keyframes");
+  // Half the progress bar for planning, half for coding keyframes.
+  const std::size_t total = source.frame_count;
+  const KeyframePlan plan = settings.adaptive_keyframes ? plan_adaptive(source, settings,
+                                                                        [&](std::size_t k) {
+                                                                          if (progress)
+                                                                            progress(k / 2, total);
+                                                                        })
+                                                        : plan_fixed(source, settings);
+  stats.frames = source.frame_count;
+  stats.keyframes = plan.keys.size();
+  stats.faces = plan.arcs.size();
+  stats.keyframe_indices = plan.keys;
+  stats.arcs_tried = plan.arcs_tried;
+  stats.keyframe_quality = settings.keyframe.lossless ? -1 : settings.keyframe.quality;
+
+  const std::vector<EncodedKeyframe> coded =
+      settings.target_bytes > 0 ? code_keyframes_for_size(source, settings, plan, stats, progress)
+                                : code_keyframes(source, plan.keys, settings.keyframe, [&](std::size_t k) {
+                                    if (progress) progress(total / 2 + (plan.keys[k] + 1) / 2, total);
+                                  });
+  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (progress) progress(total, total);
   return bytes;

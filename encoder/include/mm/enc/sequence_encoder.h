@@ -33,6 +33,10 @@ struct SequenceSettings {
     return a;
   }();
   KeyframeSettings keyframe;
+  // A size target for the whole stream, bytes (0: none). Keyframes are placed
+  // as above; the search then picks the highest keyframe quality whose
+  // stream fits. Needs lossy keyframes.
+  std::size_t target_bytes = 0;
   bool bilinear = true;  // the faces' resampling
   std::uint32_t fps_num = 30, fps_den = 1;
   int zstd_level = 19;  // block lists
@@ -55,6 +59,8 @@ struct SequenceStats {
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t priority_violations = 0;
   std::size_t arcs_tried = 0;  // by the keyframe planner
+  int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
+  bool target_met = true;      // with target_bytes: false when even quality 0 is larger
   double seconds = 0;
   std::vector<std::size_t> keyframe_indices;
 };
