@@ -58,6 +58,7 @@ mm::enc::FrameSource source_of(const Rendered& r) {
 
 Bytes encode(const Rendered& r, const std::function<void(mm::enc::SequenceSettings&)>& tune) {
   mm::enc::SequenceSettings s;
+  s.hole_patches = false;  // the streams that test patches say so
   tune(s);
   mm::enc::SequenceStats stats;
   return mm::enc::encode_sequence(source_of(r), s, stats);

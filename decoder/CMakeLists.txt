@@ -8,6 +8,7 @@ add_library(mm_decoder STATIC
   src/block_mover.cpp
   src/canvas.cpp
   src/hole_fill.cpp
+  src/hole_patch.cpp
   src/keyframe_decoder.cpp
   src/mmdec_api.cpp
   src/stream_decoder.cpp

@@ -4,6 +4,7 @@ add_library(mm_encoder STATIC
   src/arc_encoder.cpp
   src/correspondence.cpp
   src/face_encoder.cpp
+  src/hole_patches.cpp
   src/keyframe_encoder.cpp
   src/keyframe_planner.cpp
   src/priority.cpp

@@ -44,6 +44,7 @@ std::vector<std::uint8_t> encode(const MuseumSequence& seq, bool lossless) {
   mm::enc::SequenceSettings s;
   s.keyint = 8;
   s.keyframe.lossless = lossless;
+  s.hole_patches = false;  // what the core makes, unchanged
   mm::enc::SequenceStats stats;
   return mm::enc::encode_sequence(seq.source(), s, stats);
 }

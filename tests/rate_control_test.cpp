@@ -18,6 +18,7 @@ Encoded encode(const mm::testing::MuseumSequence& seq, int quality, std::size_t 
   s.keyframe.lossless = false;
   s.keyframe.quality = quality;
   s.target_bytes = target_bytes;
+  s.hole_patches = false;  // a size target sends none, so the plain encodes compared must not either
   Encoded e;
   e.bytes = mm::enc::encode_sequence(seq.source(), s, e.stats).size();
   return e;

@@ -41,6 +41,10 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"projective_faces", s.projective_faces},
           {"priority_violations", s.priority_violations},
           {"keyframe_quality", s.keyframe_quality},
+          {"patched_frames", s.patched_frames},
+          {"patch_tiles", s.patch_tiles},
+          {"patch_candidates", s.patch_candidates},
+          {"patch_lambda", s.patch_lambda},
           {"target_met", s.target_met},
           {"encode_seconds", s.seconds}};
 }
@@ -108,6 +112,17 @@ int main(int argc, char** argv) {
          "of each block, rotation removed), or auto (whichever is closer per arc)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "trajectory", "projective"}));
+  bool no_patches = false, patch_any_tile = false;
+  double patch_lambda = 1.0;
+  app.add_flag("--no-patches", no_patches,
+               "Send no pixels of in-betweens (hole patches); the fill guesses them all");
+  app.add_option(
+         "--patch-lambda", patch_lambda,
+         "Price of sent pixels relative to the keyframe codec's rate-distortion slope (higher: fewer)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--patch-any-tile", patch_any_tile,
+               "Let sent tiles correct any region interpolation gets wrong, not only holes");
   app.add_flag("--nearest", nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
   app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
@@ -154,6 +169,9 @@ int main(int argc, char** argv) {
   settings.keyframe.quality = quality;
   settings.keyframe.speed = speed;
   settings.bilinear = !nearest;
+  settings.hole_patches = !no_patches;
+  settings.patch_lambda = patch_lambda;
+  settings.patch_any_tile = patch_any_tile;
 
   try {
     const mm::input::SequenceInfo seq = mm::input::read_sequence(input);
@@ -204,12 +222,14 @@ int main(int argc, char** argv) {
     if (!stats_path.empty()) mm::io::write_text_file(stats_path, stats_json(stats, seq).dump(2) + "\n");
     if (!quiet)
       std::printf(
-          "mmenc: %zu frames (%zu keyframes) -> %s: %zu bytes (keyframes %zu, maps %zu, other %zu), "
+          "mmenc: %zu frames (%zu keyframes) -> %s: %zu bytes (keyframes %zu, maps %zu, sent pixels %zu in "
+          "%zu "
+          "tiles of %zu frames, other %zu), "
           "%.0f bytes/frame, %.1f kbit/s, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
           stats.frames, stats.keyframes, output.c_str(), stats.bytes_total, stats.bytes_keyframes,
-          stats.bytes_maps, stats.bytes_other, double(stats.bytes_total) / double(stats.frames),
-          kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
-          stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
+          stats.bytes_maps, stats.bytes_holes, stats.patch_tiles, stats.patched_frames, stats.bytes_other,
+          double(stats.bytes_total) / double(stats.frames), kbps(stats.bytes_total, stats.frames, settings),
+          stats.blocks, stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
           stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
     if (settings.target_bytes > 0) {
       if (stats.target_met) {

@@ -52,6 +52,10 @@ bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segme
       Face face;
       if (!read_face(c, h, h.node_count, face, why)) return failed_segment = s, error = why, false;
     }
+    for (const ChunkRef& c : maps[s].patches) {
+      HolePatch patch;
+      if (c.payload && !read_patch(c, h, patch, why)) return failed_segment = s, error = why, false;
+    }
     if (s == 0) joined = h;
     if (!same_format(joined, h))
       return failed_segment = s,
@@ -101,6 +105,12 @@ bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segme
             put_u32(p, 5 + 4 * k, get_u32(p.data() + 5 + 4 * k) + node_base);
         }
         writer.record(type, id, p);
+      } else if (std::memcmp(type, "PTCH", 4) == 0) {
+        std::vector<std::uint8_t> p(payload, payload + size);
+        const std::uint32_t frame = get_u32(p.data()) + frame_base;
+        put_u32(p, 0, frame);
+        writer.record(type, frame, p);
+        writer.raise_version_minor(data[9]);
       } else if (std::memcmp(type, "FRAM", 4) == 0) {
         FrameRecord f = map.frames[get_u32(payload)];
         f.frame_index += frame_base;

@@ -1,5 +1,6 @@
 #include "mm/bitstream/stream.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "mm/bitstream/block_list.h"
@@ -157,8 +158,22 @@ void StreamWriter::frame(const FrameRecord& fr) {
   w.u32(fr.type == FrameType::face ? fr.t2 : 0);
   w.u8(std::uint32_t(fr.projective.size()));
   for (const ProjectiveParams& p : fr.projective) write_projective(w, p);
-  w.u32(0);  // hole_patch_count: sent hole pixels arrive with a later version
+  w.u32(fr.hole_patch_count);
   chunk("FRAM", fr.frame_index, w.data());
+}
+
+void StreamWriter::patch(const HolePatch& p) {
+  ByteWriter w;
+  w.u32(p.frame_index);
+  w.u8(p.tile_log2);
+  w.u32(std::uint32_t(p.tiles.size()));
+  for (std::size_t i = 0; i < p.tiles.size(); ++i)
+    w.leb128(i == 0 ? p.tiles[0] : p.tiles[i] - p.tiles[i - 1] - 1);
+  w.u8(p.keyframe_codec);
+  w.u32(std::uint32_t(p.payload.size()));
+  w.bytes(p.payload);
+  chunk("PTCH", p.frame_index, w.data());
+  raise_version_minor(kVersionMinorPatches);  // the lowest version with the feature (spec.md 10)
 }
 
 std::vector<std::uint8_t> StreamWriter::finish() {
@@ -241,6 +256,18 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       if (table[id].payload) return error = where + ": id " + std::to_string(id) + " appears twice", false;
       table[id] = c;
       all.push_back(c);
+    } else if (type_is(c, "PTCH")) {
+      const std::uint32_t frame = pr.u32();
+      if (!pr.ok() || frame >= map.frames.size())
+        return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
+               false;
+      if (frame_seen[frame])
+        return error = where + ": comes after the record of frame " + std::to_string(frame), false;
+      if (map.patches.empty()) map.patches.resize(map.frames.size());
+      if (map.patches[frame].payload)
+        return error = where + ": frame " + std::to_string(frame) + " has two", false;
+      map.patches[frame] = c;
+      all.push_back(c);
     } else if (type_is(c, "FRAM")) {
       FrameRecord f;
       f.frame_index = pr.u32();
@@ -260,7 +287,15 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
       if (frame_seen[f.frame_index]) return error = fw + ": frame appears twice", false;
       if (type > 1) return error = fw + ": unknown frame_type " + std::to_string(type), false;
       f.type = FrameType(type);
-      if (holes != 0) return error = fw + ": hole_patch_count must be 0 in version 1.0", false;
+      if (holes > 1) return error = fw + ": hole_patch_count must be 0 or 1", false;
+      const bool has_patch = !map.patches.empty() && map.patches[f.frame_index].payload;
+      if (holes == 1 && !has_patch)
+        return error = fw + ": hole_patch_count is 1 but no PTCH precedes it", false;
+      if (holes == 0 && has_patch)
+        return error = fw + ": a PTCH precedes it but hole_patch_count is 0", false;
+      if (holes == 1 && f.type != FrameType::face)
+        return error = fw + ": a node frame has no hole patch", false;
+      f.hole_patch_count = holes;
       if (f.type == FrameType::node) {
         if (f.ref_id >= map.nodes.size() || !map.nodes[f.ref_id].payload)
           return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
@@ -332,6 +367,45 @@ bool read_node(const ChunkRef& c, Node& n, std::string& error) {
     return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
   const std::uint8_t* p = r.take(payload_size);
   n.payload.assign(p, p + payload_size);
+  return true;
+}
+
+bool read_patch(const ChunkRef& c, const SequenceHeader& header, HolePatch& p, std::string& error) {
+  ByteReader r(c.payload, c.size);
+  p.frame_index = r.u32();
+  const std::string where = describe(c, p.frame_index);
+  p.tile_log2 = std::uint8_t(r.u8());
+  const std::uint32_t count = r.u32();
+  if (!r.ok()) return error = where + ": truncated patch header", false;
+  if (p.tile_log2 < kMinPatchTileLog2 || p.tile_log2 > kMaxPatchTileLog2)
+    return error = where + ": tile_log2 " + std::to_string(p.tile_log2) + " is outside 3..6", false;
+  const std::uint64_t total = std::uint64_t(patch_tiles_across(header.width, p.tile_log2)) *
+                              patch_tiles_across(header.height, p.tile_log2);
+  // Each index takes at least one byte: the count is checked against both
+  // the grid and the payload before the table is sized.
+  if (count < 1 || count > total || count > r.remaining())
+    return error = where + ": tile_count " + std::to_string(count) + " is outside 1.." +
+                   std::to_string(std::min<std::uint64_t>(total, r.remaining())),
+           false;
+  p.tiles.resize(count);
+  std::uint64_t next = 0;  // the smallest index the next tile may have
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint64_t index = next + r.leb128();
+    if (!r.ok() || index >= total)
+      return error = where + ": tile " + std::to_string(i) + " is outside the frame's " +
+                     std::to_string(total) + " tiles",
+             false;
+    p.tiles[i] = std::uint32_t(index);
+    next = index + 1;
+  }
+  p.keyframe_codec = std::uint8_t(r.u8());
+  const std::uint32_t payload_size = r.u32();
+  if (!r.ok() || r.remaining() != payload_size)
+    return error = where + ": mosaic payload size is wrong", false;
+  if (p.keyframe_codec > 1)
+    return error = where + ": unknown keyframe_codec " + std::to_string(p.keyframe_codec), false;
+  const std::uint8_t* data = r.take(payload_size);
+  p.payload.assign(data, data + payload_size);
   return true;
 }
 

@@ -1,5 +1,6 @@
 #include "stream_decoder.h"
 
+#include "hole_patch.h"
 #include "keyframe_decoder.h"
 #include "mm/bitstream/fixed_point.h"
 
@@ -93,7 +94,11 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
     out = *img;
     return true;
   }
-  return synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2);
+  if (!synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2)) return false;
+  if (fr.hole_patch_count == 0) return true;
+  bs::HolePatch patch;
+  return bs::read_patch(map_.patches[index], map_.header, patch, error) &&
+         apply_hole_patch(patch, out, mosaic_, error, threads);
 }
 
 }  // namespace mm::dec

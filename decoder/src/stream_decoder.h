@@ -38,6 +38,7 @@ class StreamDecoder {
   std::deque<std::pair<std::uint32_t, RgbImage>> nodes_;  // most recent last
   std::deque<std::pair<std::uint32_t, bs::Face>> faces_;
   SynthesisScratch scratch_;
+  RgbImage mosaic_;  // a hole patch's decoded tiles
 };
 
 }  // namespace mm::dec

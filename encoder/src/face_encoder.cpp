@@ -12,8 +12,8 @@
 
 namespace mm::enc {
 
-FaceEncoding encode_projective_face(std::span<const SourceView> sources, const std::vector<FaceTarget>& targets,
-                                    const ArcSettings& settings) {
+FaceEncoding encode_projective_face(std::span<const SourceView> sources,
+                                    const std::vector<FaceTarget>& targets, const ArcSettings& settings) {
   const std::size_t n = sources.size();
   if (n < 2 || n > 3) throw std::invalid_argument("a face has 2 or 3 sources");
   FaceEncoding enc;
@@ -38,7 +38,8 @@ FaceEncoding encode_projective_face(std::span<const SourceView> sources, const s
   enc.projective.assign(targets.size(), std::vector<bs::ProjectiveParams>(n));
   for (std::size_t k = 0; k < targets.size(); ++k)
     for (std::size_t s = 0; s < n; ++s)
-      if (!quantise_projective(projective_between(sources[s].camera, targets[k].camera), unit, enc.projective[k][s]))
+      if (!quantise_projective(projective_between(sources[s].camera, targets[k].camera), unit,
+                               enc.projective[k][s]))
         throw std::runtime_error("a target camera is too far from the face's nodes for the projective model");
   for (std::size_t s = 0; s < n; ++s)
     for (std::size_t j = 0; j < n; ++j)
@@ -54,7 +55,8 @@ FaceEncoding encode_projective_face(std::span<const SourceView> sources, const s
     forward -= glm::dvec3(s.camera.cam_to_world[2]);
   }
   common.centre = centre / double(n);
-  common.forward = glm::length(forward) > 1e-9 ? glm::normalize(forward) : -glm::dvec3(sources[0].camera.cam_to_world[2]);
+  common.forward =
+      glm::length(forward) > 1e-9 ? glm::normalize(forward) : -glm::dvec3(sources[0].camera.cam_to_world[2]);
 
   std::vector<PrioritisedBlock> all;
   const int width = sources[0].color->width, height = sources[0].color->height;
@@ -71,7 +73,8 @@ FaceEncoding encode_projective_face(std::span<const SourceView> sources, const s
       all.push_back(pb);
       ++enc.stats.blocks[std::min<std::size_t>(s, 1)];
       const int size = 1 << qb.size_log2;
-      enc.stats.pixels += std::size_t(std::min(size, width - qb.x)) * std::size_t(std::min(size, height - qb.y));
+      enc.stats.pixels +=
+          std::size_t(std::min(size, width - qb.x)) * std::size_t(std::min(size, height - qb.y));
     }
   }
   order_back_to_front(all);

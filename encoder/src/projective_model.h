@@ -3,9 +3,8 @@
 // their fixed-point form (bitstream/fixed_point.h, spec.md 5.1.2).
 #pragma once
 
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "mm/bitstream/fixed_point.h"
 #include "mm/camera.h"

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
+#include "hole_patches.h"
+#include "keyframe_decoder.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/stream.h"
+#include "synthesize.h"
 
 namespace mm::enc {
 namespace {
@@ -58,9 +62,11 @@ std::size_t payload_bytes(const std::vector<EncodedKeyframe>& coded) {
 
 // The stream of a planned sequence with its keyframes coded; fills the size
 // figures of `stats`.
+using FramePatches = std::vector<std::optional<bs::HolePatch>>;  // by frame; may be empty
+
 std::vector<std::uint8_t> write_stream(const FrameSource& source, const SequenceSettings& settings,
                                        const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                                       SequenceStats& stats) {
+                                       SequenceStats& stats, const FramePatches& patches = {}) {
   const std::vector<std::size_t>& keys = plan.keys;
   bs::SequenceHeader header;
   header.width = std::uint32_t(source.width);
@@ -71,7 +77,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   header.node_count = std::uint32_t(keys.size());
   header.face_count = std::uint32_t(plan.arcs.size());
   bs::StreamWriter writer(header);
-  stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = 0;
+  stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
   stats.priority_violations = 0;
 
@@ -104,12 +110,20 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
     std::size_t before = writer.size();
     writer.face(face, settings.zstd_level);
     stats.bytes_maps += writer.size() - before;
-    before = writer.size();
-    for (std::size_t f = a + 1; f < b; ++f)
-      writer.frame(bs::face_frame(
+    for (std::size_t f = a + 1; f < b; ++f) {
+      bs::FrameRecord record = bs::face_frame(
           std::uint32_t(f), face.face_id, arc.t[f - a - 1],
-          face.motion_model == 1 ? arc.projective[f - a - 1] : std::vector<bs::ProjectiveParams>{}));
-    stats.bytes_other += writer.size() - before;
+          face.motion_model == 1 ? arc.projective[f - a - 1] : std::vector<bs::ProjectiveParams>{});
+      if (f < patches.size() && patches[f]) {
+        before = writer.size();
+        writer.patch(*patches[f]);
+        stats.bytes_holes += writer.size() - before;
+        record.hole_patch_count = 1;
+      }
+      before = writer.size();
+      writer.frame(record);
+      stats.bytes_other += writer.size() - before;
+    }
     stats.blocks += arc.face.blocks.size();
     stats.block_pixels += arc.stats.pixels;
     stats.quadratic_blocks += arc.stats.quadratic_blocks;
@@ -161,6 +175,62 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
   return stats.target_met ? best : last;
 }
 
+// The hole patches of every in-between, judged on what the decoder will show:
+// synthesis from the decoded keyframes.
+FramePatches plan_patches(const FrameSource& source, const SequenceSettings& settings,
+                          const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
+                          SequenceStats& stats, const std::function<void(std::size_t)>& done) {
+  FramePatches patches(source.frame_count);
+  if (plan.arcs.empty()) return patches;
+  RgbImage truth;
+  DepthImage depth;
+  source.load(plan.keys[0], truth, depth);
+  const PatchPrice price = measure_patch_price(truth, settings.keyframe, settings.patch_lambda);
+  stats.patch_lambda = price.lambda;
+  std::vector<RgbImage> decoded(2);
+  dec::SynthesisScratch scratch;
+  dec::SynthesisOptions options;
+  options.resampling = settings.bilinear ? dec::Resampling::bilinear : dec::Resampling::nearest;
+  RgbImage out;
+  std::vector<std::uint8_t> holes(std::size_t(source.width) * std::size_t(source.height));
+  for (std::size_t k = 0; k + 1 < plan.keys.size(); ++k) {
+    for (std::size_t s = 0; s < 2; ++s) {
+      std::string error;
+      const EncodedKeyframe& c = coded[k + s];
+      if (!dec::decode_keyframe(c.codec, c.payload.data(), c.payload.size(), source.width, source.height,
+                                decoded[s], error))
+        throw std::runtime_error("keyframe " + std::to_string(k + s) + " does not decode: " + error);
+    }
+    const RgbImage* sources[2] = {&decoded[0], &decoded[1]};
+    const ArcEncoding& arc = plan.arcs[k];
+    for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
+      const std::size_t i = f - plan.keys[k] - 1;
+      const auto* exact = arc.face.motion_model == 1 ? &arc.projective[i] : nullptr;
+      const dec::SynthesisStats st =
+          dec::synthesize(arc.face, sources, dec::face_params(arc.face, arc.t[i], exact), options, scratch, out);
+      // A hole: no source's block reached the pixel, so the fill guessed. (A
+      // face without blocks copies source 0 and has none.)
+      std::fill(holes.begin(), holes.end(), std::uint8_t{0});
+      if (!st.copied) {
+        const dec::Layer &l0 = scratch.canvas.layer(0), &l1 = scratch.canvas.layer(1);
+        for (std::size_t p = 0; p < holes.size(); ++p) holes[p] = !l0.covered[p] && !l1.covered[p];
+      }
+      source.load(f, truth, depth);
+      PatchDecision decision;
+      patches[f] =
+          choose_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
+                       settings.keyframe, price, settings.patch_tile_log2, decision);
+      stats.patch_candidates += decision.candidates;
+      if (patches[f]) {
+        ++stats.patched_frames;
+        stats.patch_tiles += patches[f]->tiles.size();
+      }
+      if (done) done(f);
+    }
+  }
+  return patches;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
@@ -188,9 +258,14 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   const std::vector<EncodedKeyframe> coded =
       settings.target_bytes > 0 ? code_keyframes_for_size(source, settings, plan, stats, progress)
                                 : code_keyframes(source, plan.keys, settings.keyframe, [&](std::size_t k) {
-                                    if (progress) progress(total / 2 + (plan.keys[k] + 1) / 2, total);
+                                    if (progress) progress(total / 2 + (plan.keys[k] + 1) / 4, total);
                                   });
-  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats);
+  FramePatches patches;
+  if (settings.hole_patches && settings.target_bytes == 0)
+    patches = plan_patches(source, settings, plan, coded, stats, [&](std::size_t f) {
+      if (progress) progress(total * 3 / 4 + f / 4, total);
+    });
+  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats, patches);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (progress) progress(total, total);
   return bytes;

@@ -5,6 +5,7 @@
 // SEND closes the stream and points at INDX.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -30,8 +31,11 @@ class StreamWriter {
   void node(const Node& node);
   void face(const Face& face, int zstd_level = 19);
   void frame(const FrameRecord& frame);
-  // A NODE or FACE record whose payload is already serialised (concatenation
-  // copies them from other streams).
+  // Goes before the FRAM of its frame, which has hole_patch_count 1. Makes
+  // the stream's version_minor at least kVersionMinorPatches.
+  void patch(const HolePatch& patch);
+  // A NODE, FACE or PTCH record whose payload is already serialised
+  // (concatenation copies them from other streams).
   void record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload) {
     chunk(type, id, payload);
   }
@@ -39,6 +43,7 @@ class StreamWriter {
   std::vector<std::uint8_t> finish();
 
   std::size_t size() const { return bytes_.size(); }
+  void raise_version_minor(std::uint8_t minor) { bytes_[9] = std::max(bytes_[9], minor); }
 
  private:
   void chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload,
@@ -55,6 +60,7 @@ struct StreamMap {
   std::vector<ChunkRef> nodes;      // by node_id
   std::vector<ChunkRef> faces;      // by face_id
   std::vector<FrameRecord> frames;  // by frame_index, all parsed
+  std::vector<ChunkRef> patches;    // by frame_index; empty when the stream has none
   std::size_t chunk_count = 0;
 };
 
@@ -63,6 +69,9 @@ struct StreamMap {
 bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error);
 
 bool read_node(const ChunkRef& chunk, Node& node, std::string& error);
+// Parses and checks a PTCH chunk (the mosaic payload is left to the keyframe
+// decoder).
+bool read_patch(const ChunkRef& chunk, const SequenceHeader& header, HolePatch& patch, std::string& error);
 bool read_face(const ChunkRef& chunk, const SequenceHeader& header, std::uint32_t node_count, Face& face,
                std::string& error);
 

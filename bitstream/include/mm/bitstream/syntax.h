@@ -22,6 +22,9 @@ inline constexpr std::uint32_t kMaxChunkSize = 1u << 30;
 
 inline constexpr std::uint8_t kVersionMajor = 1;
 inline constexpr std::uint8_t kVersionMinor = 0;
+// The lowest version_minor of a stream with hole patches (PTCH chunks).
+inline constexpr std::uint8_t kVersionMinorPatches = 1;
+inline constexpr int kMinPatchTileLog2 = 3, kMaxPatchTileLog2 = 6;
 
 // --- sequence_header()
 struct SequenceHeader {
@@ -93,7 +96,33 @@ struct FrameRecord {
   std::uint32_t t2 = 0;      // three-source faces: weight of source 2; t + t2 <= 65536
   // Faces with motion_model 1: each source's exact params for this frame.
   std::vector<ProjectiveParams> projective;
+  // 1 when a PTCH chunk (sent pixels) for this frame precedes the record.
+  std::uint32_t hole_patch_count = 0;
 };
+
+// --- hole_patch(): tiles of a face frame whose pixels are sent, replacing
+// what synthesis and hole fill made there. The tiles are packed into a
+// mosaic image coded with a keyframe codec.
+struct HolePatch {
+  std::uint32_t frame_index = 0;
+  std::uint8_t tile_log2 = 4;
+  std::vector<std::uint32_t> tiles;  // raster indices into the frame's tile grid, increasing
+  std::uint8_t keyframe_codec = 0;
+  std::vector<std::uint8_t> payload;  // the mosaic, coded
+};
+
+// Tiles across and down a width x height frame.
+inline std::uint32_t patch_tiles_across(std::uint32_t width, int tile_log2) {
+  return (width + (1u << tile_log2) - 1) >> tile_log2;
+}
+
+// The mosaic holds tile i at column i % columns, row i / columns, where
+// columns is the smallest c with c * c >= tile_count.
+inline std::uint32_t patch_mosaic_columns(std::uint32_t tile_count) {
+  std::uint32_t c = 1;
+  while (std::uint64_t(c) * c < tile_count) ++c;
+  return c;
+}
 
 inline FrameRecord node_frame(std::uint32_t frame_index, std::uint32_t node_id) {
   FrameRecord f;

@@ -26,7 +26,7 @@ struct FaceEncoding {
 
 // Throws std::invalid_argument for fewer than 2 or more than 3 sources, and
 // std::runtime_error if the cameras need params beyond the syntax's bounds.
-FaceEncoding encode_projective_face(std::span<const SourceView> sources, const std::vector<FaceTarget>& targets,
-                                    const ArcSettings& settings);
+FaceEncoding encode_projective_face(std::span<const SourceView> sources,
+                                    const std::vector<FaceTarget>& targets, const ArcSettings& settings);
 
 }  // namespace mm::enc

@@ -37,6 +37,16 @@ struct SequenceSettings {
   // as above; the search then picks the highest keyframe quality whose
   // stream fits. Needs lossy keyframes.
   std::size_t target_bytes = 0;
+  // Sent pixels (hole patches): tiles of an in-between that hold holes (no
+  // block arrived: the fill guessed), coded with the keyframe codec where the
+  // fill misses by more than they cost, priced by the keyframe codec's own
+  // rate-distortion slope times patch_lambda (higher: fewer patches). With
+  // patch_any_tile, any tile may be sent (a coded correction for regions that
+  // interpolation gets wrong, e.g. aliased texture). Off with a size target.
+  bool hole_patches = true;
+  bool patch_any_tile = false;
+  int patch_tile_log2 = 4;
+  double patch_lambda = 1.0;
   bool bilinear = true;  // the faces' resampling
   std::uint32_t fps_num = 30, fps_den = 1;
   int zstd_level = 19;  // block lists
@@ -58,6 +68,8 @@ struct SequenceStats {
   std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t priority_violations = 0;
+  std::size_t patched_frames = 0, patch_tiles = 0, patch_candidates = 0;
+  double patch_lambda = 0;     // the price used: squared error per bit
   std::size_t arcs_tried = 0;  // by the keyframe planner
   int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
   bool target_met = true;      // with target_bytes: false when even quality 0 is larger
