@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/md5.h"
@@ -198,6 +199,52 @@ mm::bs::Block blk(int x, int y, int log2, int source, std::int32_t lx, std::int3
   return b;
 }
 
+// Two 12x10 lossless nodes, a face, and frame 1 at t = 1/2 with a patch of
+// the 2 x 2 grid of 8-pixel tiles (the last column and row clipped to 4 and 2
+// pixels). `edit` may change the patch or its record; `patch_first` = false
+// writes the patch after the record (invalid).
+Bytes patched_stream(const std::function<void(mm::bs::HolePatch&, mm::bs::FrameRecord&)>& edit = {},
+                     bool patch_first = true) {
+  constexpr int w = 12, h = 10;
+  mm::RgbImage a(w, h), b(w, h), mosaic(16, 8);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    a.pixels[i] = std::uint8_t(i * 7);
+    b.pixels[i] = std::uint8_t(255 - i * 5);
+  }
+  for (std::size_t i = 0; i < mosaic.pixels.size(); ++i) mosaic.pixels[i] = std::uint8_t(i * 13 + 1);
+  mm::bs::SequenceHeader hd;
+  hd.width = w;
+  hd.height = h;
+  hd.frame_count = 3;
+  hd.node_count = 2;
+  hd.face_count = 1;
+  mm::bs::Face face;
+  face.node_ids = {0, 1, 0};
+  face.max_block_log2 = 3;
+  face.blocks = {blk(0, 0, 3, 0, 24, 8, 0, 0, 10), blk(0, 0, 3, 1, -24, -8, 0, 0, 10)};
+  mm::bs::HolePatch patch;
+  patch.frame_index = 1;
+  patch.tile_log2 = 3;
+  patch.tiles = {1, 3};  // the clipped column: 4 x 8 and 4 x 2 pixels
+  mm::enc::KeyframeSettings ks;
+  const auto coded = mm::enc::encode_keyframe(mosaic, ks);
+  patch.keyframe_codec = coded.codec;
+  patch.payload = coded.payload;
+  mm::bs::FrameRecord fr = mm::bs::face_frame(1, 0, 32768);
+  fr.hole_patch_count = 1;
+  if (edit) edit(patch, fr);
+  mm::bs::StreamWriter wr(hd);
+  wr.node(node_of(0, 0, a, true));
+  wr.frame(mm::bs::node_frame(0, 0));
+  wr.node(node_of(1, 2, b, true));
+  wr.frame(mm::bs::node_frame(2, 1));
+  wr.face(face);
+  if (patch_first) wr.patch(patch);
+  wr.frame(fr);
+  if (!patch_first) wr.patch(patch);
+  return wr.finish();
+}
+
 // Re-seals a chunk after its payload was edited, so only the edit is wrong.
 void reseal(Bytes& bytes, std::size_t chunk_offset);
 
@@ -316,6 +363,36 @@ int main(int argc, char** argv) {
                   s.keyint = 4;
                   s.keyframe.lossless = true;
                 }));
+
+    // Sent pixels (version 1.1).
+    const Rendered disoccluding = render(PathKind::orbit, 20, 9, 100, 60);
+    const auto patched = [](auto tune) {
+      return [tune](mm::enc::SequenceSettings& s) {
+        s.keyint = 8;
+        s.hole_patches = true;
+        tune(s);
+      };
+    };
+    for (const auto& [name, description, tune] :
+         std::vector<std::tuple<std::string, std::string, std::function<void(mm::enc::SequenceSettings&)>>>{
+             {"patches_lossless_orbit",
+              "hole patches of 16-pixel tiles, lossless mosaics; orbit 100x60 (clipped edge tiles)",
+              patched([](auto& s) { s.keyframe.lossless = true; })},
+             {"patches_av1_any_tile", "patches of 8-pixel tiles anywhere in the frame, AV1 mosaics",
+              patched([](auto& s) {
+                s.keyframe.lossless = false;
+                s.keyframe.quality = 50;
+                s.patch_tile_log2 = 3;
+                s.patch_any_tile = true;
+              })}}) {
+      const Bytes b = encode(disoccluding, tune);
+      if (b[9] != mm::bs::kVersionMinorPatches)
+        throw std::runtime_error(name + ": the encoder sent no patch");
+      suite.valid(name, description, b);
+    }
+    suite.valid("patch_clipped_tiles",
+                "a hand-made patch of the last tile column of a 12x10 frame (4x8 and 4x2 pixels shown)",
+                patched_stream());
 
     // Hand-made edge cases.
     const std::int32_t cmax = mm::bs::kMaxCoefficient;
@@ -444,6 +521,14 @@ int main(int argc, char** argv) {
       suite.invalid("frame_names_unsent_node", "a frame record naming a node that was never sent",
                     w.finish());
     }
+    suite.invalid("patch_after_its_frame", "a PTCH chunk after the FRAM of its frame",
+                  patched_stream({}, false));
+    suite.invalid("patch_tile_outside", "a patch naming tile 4 of a frame of 4 tiles",
+                  patched_stream([](mm::bs::HolePatch& p, auto&) {
+                    p.tiles = {1, 4};
+                  }));
+    suite.invalid("patch_unclaimed", "a PTCH chunk whose frame record says hole_patch_count 0",
+                  patched_stream([](auto&, mm::bs::FrameRecord& fr) { fr.hole_patch_count = 0; }));
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());

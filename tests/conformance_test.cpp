@@ -143,6 +143,18 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       if (fr.t == 65536) seen.insert("t = 1");
       if (fr.t2 > 0) seen.insert("t2 > 0");
     }
+    for (const auto& c : map.patches) {
+      if (!c.payload) continue;
+      mm::bs::HolePatch p;
+      ASSERT_TRUE(mm::bs::read_patch(c, map.header, p, error)) << error;
+      seen.insert("patch tile " + std::to_string(1 << p.tile_log2));
+      seen.insert("patch codec " + std::to_string(p.keyframe_codec));
+      const std::uint32_t across = mm::bs::patch_tiles_across(map.header.width, p.tile_log2);
+      for (std::uint32_t t : p.tiles)
+        if (((t % across + 1) << p.tile_log2) > map.header.width ||
+            ((t / across + 1) << p.tile_log2) > map.header.height)
+          seen.insert("clipped patch tile");
+    }
   }
   std::vector<std::string> want = {"size 1x1",
                                    "odd size",
@@ -162,7 +174,12 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
                                    "t = 0",
                                    "t = 1",
                                    "t2 > 0",
-                                   "absent leaves"};
+                                   "absent leaves",
+                                   "patch tile 8",
+                                   "patch tile 16",
+                                   "patch codec 0",
+                                   "patch codec 1",
+                                   "clipped patch tile"};
   for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
   for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
 }

@@ -135,7 +135,7 @@ TEST(HolePatch, MalformedPatchesAreRefusedByName) {
   };
   std::string error;
   EXPECT_TRUE(decode(with_patch({6}), 1, &error).empty());
-  EXPECT_NE(error.find("tile 0 is outside the frame's 6 tiles"), std::string::npos) << error;
+  EXPECT_NE(error.find("tile 0 (index 6) is outside the frame's 6 tiles"), std::string::npos) << error;
   EXPECT_TRUE(decode(with_patch({0}, 2), 1, &error).empty());
   EXPECT_NE(error.find("tile_log2 2 is outside 3..6"), std::string::npos) << error;
   EXPECT_TRUE(decode(with_patch({0}, 7), 1, &error).empty());

@@ -392,8 +392,8 @@ bool read_patch(const ChunkRef& c, const SequenceHeader& header, HolePatch& p, s
   for (std::uint32_t i = 0; i < count; ++i) {
     const std::uint64_t index = next + r.leb128();
     if (!r.ok() || index >= total)
-      return error = where + ": tile " + std::to_string(i) + " is outside the frame's " +
-                     std::to_string(total) + " tiles",
+      return error = where + ": tile " + std::to_string(i) + " (index " + std::to_string(index) +
+                     ") is outside the frame's " + std::to_string(total) + " tiles",
              false;
     p.tiles[i] = std::uint32_t(index);
     next = index + 1;

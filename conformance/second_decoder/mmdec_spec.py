@@ -54,7 +54,7 @@ def read_proj(r):
     return (m,e)
 def scan(d):
     assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8]==1 and d[10]==0 and d[11]==0
-    pos=12; hdr=None; nodes={}; faces={}; frames={}; recs=[]; idx=None; end=None
+    pos=12; hdr=None; nodes={}; faces={}; frames={}; patches={}; recs=[]; idx=None; end=None
     while pos < len(d):
         assert len(d)-pos >= 12
         size=struct.unpack("<I", d[pos:pos+4])[0]; typ=d[pos+4:pos+8]
@@ -73,11 +73,15 @@ def scan(d):
             i=r.u32(); t = nodes if typ==b"NODE" else faces
             assert i < (hdr["node_count"] if typ==b"NODE" else hdr["face_count"]) and i not in t
             t[i]=pay; recs.append((typ,off))
+        elif typ==b"PTCH":
+            fi=r.u32(); assert fi < hdr["frame_count"] and fi not in frames and fi not in patches
+            patches[fi]=pay; recs.append((typ,off))
         elif typ==b"FRAM":
             fi=r.u32(); ft=r.u8(); ref=r.u32(); tt=r.u32(); t2=r.u32(); pc=r.u8(); assert pc<=3
             pp=[read_proj(r) for _ in range(pc)]
             hp=r.u32(); assert r.left()==0
-            assert fi < hdr["frame_count"] and fi not in frames and ft<=1 and hp==0
+            assert fi < hdr["frame_count"] and fi not in frames and ft<=1 and hp<=1
+            assert (hp==1) == (fi in patches) and not (hp==1 and ft==0)
             if ft==0: assert ref in nodes and tt==0 and t2==0 and pc==0
             else: assert ref in faces and tt+t2<=65536
             frames[fi]=(ft,ref,tt,pp,t2); recs.append((typ,off))
@@ -93,7 +97,7 @@ def scan(d):
         for (typ,off) in recs:
             assert r.take(4)==typ; r.u32(); assert r.u64()==off
     else: assert end==0
-    return hdr,nodes,faces,frames
+    return hdr,nodes,faces,frames,patches
 
 def med(P,W,i,j):
     if j==0: return 0 if i==0 else P[i-1]
@@ -106,6 +110,8 @@ def med(P,W,i,j):
 def decode_node(pay,W,H):
     r=R(pay); r.u32(); r.u32(); r.take(32+96); r.s32(); r.s32(); codec=r.u8(); n=r.u32()
     assert r.left()==n and codec in (0,1)
+    return decode_image(codec, r, n, W, H)
+def decode_image(codec,r,n,W,H):
     if codec==1:
         import subprocess, tempfile
         with tempfile.NamedTemporaryFile(suffix=".obu") as f:
@@ -306,8 +312,28 @@ def fill(out,Cov,Lab,W,H):
         rem-=len(new)
         if not new: break
 
+def apply_patch(pay,img,W,H):
+    r=R(pay); r.u32(); tl=r.u8(); n=r.u32(); assert 3<=tl<=6
+    side=1<<tl; across=(W+side-1)>>tl; total=across*((H+side-1)>>tl)
+    assert 1<=n<=total and n<=r.left()
+    tiles=[]; nxt=0
+    for i in range(n):
+        t=nxt+r.leb(); assert t<total; tiles.append(t); nxt=t+1
+    codec=r.u8(); size=r.u32(); assert codec in (0,1) and r.left()==size
+    cols=1
+    while cols*cols<n: cols+=1
+    rows=(n+cols-1)//cols
+    M=decode_image(codec,r,size,cols*side,rows*side)
+    out=list(img)
+    for i,t in enumerate(tiles):
+        x0=(t%across)*side; y0=(t//across)*side; mx=(i%cols)*side; my=(i//cols)*side
+        for y in range(min(side,H-y0)):
+            for x in range(min(side,W-x0)):
+                out[(y0+y)*W+x0+x]=M[(my+y)*cols*side+mx+x]
+    return out
+
 d=open(sys.argv[1],"rb").read()
-hdr,nodes,faces,frames=scan(d)
+hdr,nodes,faces,frames,patches=scan(d)
 W,H=hdr["width"],hdr["height"]
 cache={}
 def node_img(i):
@@ -319,6 +345,7 @@ for f in range(hdr["frame_count"]):
     else:
         face=parse_face(faces[ref],W,H,hdr["node_count"])
         img=synth(face,[node_img(n) for n in face["ids"]],T,W,H,pp,T2)
+        if f in patches: img=apply_patch(patches[f],img,W,H)
     print(hashlib.md5(bytes(v for p in img for v in p)).hexdigest()+"  "+str(f))
 if len(sys.argv) > 3:
     fid=int(sys.argv[2]); T=int(sys.argv[3])
