@@ -44,7 +44,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"patched_frames", s.patched_frames},
           {"patch_tiles", s.patch_tiles},
           {"patch_candidates", s.patch_candidates},
-          {"patch_lambda", s.patch_lambda},
+          {"rd_lambda", s.rd_lambda},
           {"target_met", s.target_met},
           {"encode_seconds", s.seconds}};
 }
@@ -123,6 +123,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--patch-any-tile", patch_any_tile,
                "Let sent tiles correct any region interpolation gets wrong, not only holes");
+  std::string quadtree = "threshold";
+  double map_lambda = 1.0;
+  app.add_option("--quadtree", quadtree,
+                 "Block splitting: threshold (split while a block's offsets spread more than --threshold) "
+                 "or rd (split where the error saved is worth the bits, at the keyframe codec's rate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"threshold", "rd"}));
+  app.add_option("--map-lambda", map_lambda, "With --quadtree rd: price of block bits (higher: fewer blocks)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--nearest", nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
   app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
@@ -170,6 +180,8 @@ int main(int argc, char** argv) {
   settings.keyframe.speed = speed;
   settings.bilinear = !nearest;
   settings.hole_patches = !no_patches;
+  settings.rd_quadtree = quadtree == "rd";
+  settings.map_lambda = map_lambda;
   settings.patch_lambda = patch_lambda;
   settings.patch_any_tile = patch_any_tile;
 

@@ -74,7 +74,17 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
   std::vector<double> disparities;
   for (int src = 0; src < 2; ++src) {
     const PixelTracks& tracks = src == 0 ? ta : tb;
-    std::vector<QuadBlock> blocks = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2);
+    std::vector<float> weight;
+    QuadtreeRd rd;
+    if (settings.rd_lambda > 0) {
+      weight = misplacement_weight(*(src == 0 ? a : b).color);
+      rd.weight = &weight;
+      rd.lambda = settings.rd_lambda;
+      rd.shown_targets = frames;
+      rd.max_spread = settings.rd_max_spread_px;
+    }
+    std::vector<QuadBlock> blocks = quadtree_blocks(tracks, settings.threshold_px, settings.max_block_log2,
+                                                    settings.rd_lambda > 0 ? &rd : nullptr);
     std::vector<double> s(std::size_t(frames) + 1);
     for (int k = 0; k < frames; ++k)
       s[std::size_t(k)] = src == 0 ? t[std::size_t(k)] : 1.0 - t[std::size_t(k)];

@@ -179,14 +179,12 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
 // synthesis from the decoded keyframes.
 FramePatches plan_patches(const FrameSource& source, const SequenceSettings& settings,
                           const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                          SequenceStats& stats, const std::function<void(std::size_t)>& done) {
+                          const PatchPrice& price, SequenceStats& stats,
+                          const std::function<void(std::size_t)>& done) {
   FramePatches patches(source.frame_count);
   if (plan.arcs.empty()) return patches;
   RgbImage truth;
   DepthImage depth;
-  source.load(plan.keys[0], truth, depth);
-  const PatchPrice price = measure_patch_price(truth, settings.keyframe, settings.patch_lambda);
-  stats.patch_lambda = price.lambda;
   std::vector<RgbImage> decoded(2);
   dec::SynthesisScratch scratch;
   dec::SynthesisOptions options;
@@ -206,8 +204,8 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
     for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
       const std::size_t i = f - plan.keys[k] - 1;
       const auto* exact = arc.face.motion_model == 1 ? &arc.projective[i] : nullptr;
-      const dec::SynthesisStats st =
-          dec::synthesize(arc.face, sources, dec::face_params(arc.face, arc.t[i], exact), options, scratch, out);
+      const dec::SynthesisStats st = dec::synthesize(
+          arc.face, sources, dec::face_params(arc.face, arc.t[i], exact), options, scratch, out);
       // A hole: no source's block reached the pixel, so the fill guessed. (A
       // face without blocks copies source 0 and has none.)
       std::fill(holes.begin(), holes.end(), std::uint8_t{0});
@@ -233,13 +231,27 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
+std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& requested,
                                           SequenceStats& stats, const EncodeProgress& progress) {
   const auto start = std::chrono::steady_clock::now();
   stats = SequenceStats{};
   if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
-  if (settings.target_bytes > 0 && settings.keyframe.lossless)
+  if (requested.target_bytes > 0 && requested.keyframe.lossless)
     throw std::invalid_argument("a size target needs lossy keyframes");
+  SequenceSettings settings = requested;
+  // One exchange rate between bits and squared error for every decision
+  // that trades them (blocks, sent pixels): the keyframe codec's own.
+  const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
+  PatchPrice price;
+  if (patches_wanted || settings.rd_quadtree) {
+    RgbImage first;
+    DepthImage depth;
+    source.load(0, first, depth);
+    price = measure_patch_price(first, settings.keyframe, 1.0);
+    stats.rd_lambda = price.lambda;
+    if (settings.rd_quadtree) settings.arc.rd_lambda = price.lambda * settings.map_lambda;
+    price.lambda *= settings.patch_lambda;
+  }
   // Half the progress bar for planning, half for coding keyframes.
   const std::size_t total = source.frame_count;
   const KeyframePlan plan = settings.adaptive_keyframes ? plan_adaptive(source, settings,
@@ -261,8 +273,8 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
                                     if (progress) progress(total / 2 + (plan.keys[k] + 1) / 4, total);
                                   });
   FramePatches patches;
-  if (settings.hole_patches && settings.target_bytes == 0)
-    patches = plan_patches(source, settings, plan, coded, stats, [&](std::size_t f) {
+  if (patches_wanted)
+    patches = plan_patches(source, settings, plan, coded, price, stats, [&](std::size_t f) {
       if (progress) progress(total * 3 / 4 + f / 4, total);
     });
   std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats, patches);

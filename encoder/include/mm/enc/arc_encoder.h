@@ -12,7 +12,12 @@ namespace mm::enc {
 
 struct ArcSettings {
   double threshold_px = 1.0;  // quadtree: largest displacement spread inside a block
-  int max_block_log2 = 5;     // 32 x 32 roots
+  // > 0: the quadtree by rate and distortion instead, at this exchange rate
+  // (squared error per bit), keeping no block whole whose spread exceeds
+  // rd_max_spread_px; threshold_px is then not used.
+  double rd_lambda = 0;
+  double rd_max_spread_px = 4.0;
+  int max_block_log2 = 5;  // 32 x 32 roots
   // A quadratic term is added to a block only where the linear trajectory
   // misses the exact positions by more than this.
   double quadratic_tolerance_px = 0.25;

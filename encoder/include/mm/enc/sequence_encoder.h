@@ -44,6 +44,11 @@ struct SequenceSettings {
   // patch_any_tile, any tile may be sent (a coded correction for regions that
   // interpolation gets wrong, e.g. aliased texture). Off with a size target.
   bool hole_patches = true;
+  // The quadtree by rate and distortion (ArcSettings::rd_lambda) at the
+  // keyframe codec's rate-distortion slope times map_lambda, instead of by
+  // arc.threshold_px.
+  bool rd_quadtree = false;
+  double map_lambda = 1.0;
   bool patch_any_tile = false;
   int patch_tile_log2 = 4;
   double patch_lambda = 1.0;
@@ -69,7 +74,7 @@ struct SequenceStats {
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t priority_violations = 0;
   std::size_t patched_frames = 0, patch_tiles = 0, patch_candidates = 0;
-  double patch_lambda = 0;     // the price used: squared error per bit
+  double rd_lambda = 0;        // the keyframe codec's slope: squared error per bit
   std::size_t arcs_tried = 0;  // by the keyframe planner
   int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
   bool target_met = true;      // with target_bytes: false when even quality 0 is larger
