@@ -59,27 +59,51 @@ void draw_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, C
                    b.disparity);
 }
 
+// One row of bilinear samples: byte i of the output from byte i of the
+// pixel (a), its horizontal neighbour (b) and the two in the neighbouring row
+// (c, d). Weights sum to 256 and samples are at most 255, so every sum fits
+// in 16 bits, which lets the compiler use 16-bit vector lanes.
+void bilinear_bytes(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+                    const std::uint8_t* d, std::size_t n, std::uint16_t w00, std::uint16_t w10,
+                    std::uint16_t w01, std::uint16_t w11) {
+  for (std::size_t i = 0; i < n; ++i)
+    o[i] = std::uint8_t(std::uint16_t(std::uint16_t(w00 * a[i]) + std::uint16_t(w10 * b[i]) +
+                                      std::uint16_t(w01 * c[i]) + std::uint16_t(w11 * d[i]) + 128u) >>
+                        8);
+}
+
 void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, Canvas& canvas) {
   const Rect r = destination(p, canvas);
   if (r.empty()) return;
   // Destination pixel X samples the source at X - dx - e/16: between pixel
-  // X - dx and its neighbour on the side the remainder points away from.
+  // X - dx and its neighbour on the side the remainder points away from,
+  // clamped to the image (the pixel itself at the edge).
   const int nx = p.ex > 0 ? -1 : 1, ny = p.ey > 0 ? -1 : 1;
   const std::uint32_t fx = std::uint32_t(p.ex < 0 ? -p.ex : p.ex),
                       fy = std::uint32_t(p.ey < 0 ? -p.ey : p.ey);
-  const std::uint32_t w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
-  std::uint8_t row[3 << 8];  // a block row is at most 256 pixels (size_log2 <= 8)
+  const auto w00 = std::uint16_t((16 - fx) * (16 - fy)), w10 = std::uint16_t(fx * (16 - fy)),
+             w01 = std::uint16_t((16 - fx) * fy), w11 = std::uint16_t(fx * fy);
+  const int n = int(r.x1 - r.x0);
+  const int sx0 = int(r.x0 - p.dx), sx_last = sx0 + n - 1;
+  // Which of the row's pixels have their neighbour clamped onto themselves:
+  // at most the first (nx = -1 at column 0) or the last (nx = 1 at the
+  // right edge).
+  const int first = nx < 0 && sx0 == 0 ? 1 : 0;
+  const int last = nx > 0 && sx_last == src.width - 1 ? 1 : 0;
+  const std::ptrdiff_t step = 3 * nx;
   for (std::int64_t y = r.y0; y < r.y1; ++y) {
     const int sy = int(y - p.dy), sy2 = std::clamp(sy + ny, 0, src.height - 1);
-    std::uint8_t* o = row;
-    for (std::int64_t x = r.x0; x < r.x1; ++x, o += 3) {
-      const int sx = int(x - p.dx), sx2 = std::clamp(sx + nx, 0, src.width - 1);
-      const std::uint8_t *a = src.at(sx, sy), *bb = src.at(sx2, sy), *c = src.at(sx, sy2),
-                         *d = src.at(sx2, sy2);
-      for (int k = 0; k < 3; ++k)
-        o[k] = std::uint8_t((w00 * a[k] + w10 * bb[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
+    const std::uint8_t* a = src.at(sx0, sy);
+    const std::uint8_t* c = src.at(sx0, sy2);
+    std::uint8_t* o = canvas.run(b.source, int(r.x0), int(y), n, b.disparity);
+    if (first) bilinear_bytes(o, a, a, c, c, 3, w00, w10, w01, w11);
+    const std::size_t k = std::size_t(3 * first);
+    bilinear_bytes(o + k, a + k, a + k + step, c + k, c + k + step, std::size_t(3 * (n - first - last)), w00,
+                   w10, w01, w11);
+    if (last) {
+      const std::size_t e = std::size_t(3 * (n - 1));
+      bilinear_bytes(o + e, a + e, a + e, c + e, c + e, 3, w00, w10, w01, w11);
     }
-    canvas.put_run(b.source, int(r.x0), int(y), int(r.x1 - r.x0), row, b.disparity);
   }
 }
 

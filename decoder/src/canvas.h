@@ -6,6 +6,7 @@
 // hidden from one source is taken from the source that sees it.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -47,6 +48,15 @@ class Canvas {
     std::memset(&l.covered[i], 1, std::size_t(n));
   }
 
+  // The same, for a caller that writes the run's 3 * n colour bytes itself
+  // into the returned pointer.
+  std::uint8_t* run(int s, int x, int y, int n, std::uint16_t label) {
+    const std::size_t i = std::size_t(y) * std::size_t(width_) + std::size_t(x);
+    Layer& l = layers_[std::size_t(s)];
+    std::fill_n(&l.label[i], std::size_t(n), label);
+    std::memset(&l.covered[i], 1, std::size_t(n));
+    return &l.rgb[i * 3];
+  }
   // One pixel of layer `s`, kept only if nothing nearer is there already (a
   // Z-buffer; used by the reference renderers, never by the decoder).
   void put_nearest(int s, int x, int y, const std::uint8_t* rgb, std::uint16_t label) {
