@@ -27,6 +27,9 @@ find_package(Threads REQUIRED)
 add_subdirectory(common)
 add_subdirectory(bitstream)
 add_subdirectory(decoder)
+# libmmdec.so / libmmdec.a and their install rules (after decoder/ and
+# bitstream/: it reads their targets' source lists).
+add_subdirectory(packaging)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_subdirectory(scene)

@@ -1,6 +1,9 @@
 # The decoder library: integer arithmetic only. Depends on bitstream/ (and
 # zstd), dav1d for AV1 keyframes, and the plain image type. include/ is the
 # public C API; src/ is internal (the tools' analysis and tests use it too).
+# packaging/ compiles mm_decoder's and mm_bitstream's sources again, with
+# hidden symbols, into the installed libmmdec.so and libmmdec.a: a source
+# added to either target here is picked up there.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DAV1D REQUIRED IMPORTED_TARGET dav1d)
 

@@ -83,3 +83,25 @@ endif()
 add_test(NAME second_decoder_matches_conformance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/second_decoder_test.sh
   ${PROJECT_SOURCE_DIR})
 set_tests_properties(second_decoder_matches_conformance PROPERTIES LABELS "conformance" TIMEOUT 600)
+
+# The installed library as players use it (tests/install_test.sh): installs
+# this build tree into a temporary prefix, then builds C (pkg-config, shared
+# and static) and C++ (CMake find_package) programs against it.
+add_test(NAME install_and_link COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_work ${PROJECT_VERSION} ${CMAKE_INSTALL_LIBDIR}
+  ${CMAKE_C_COMPILER} ${CMAKE_CXX_COMPILER})
+set_tests_properties(install_and_link PROPERTIES LABELS "install" TIMEOUT 300)
+
+if(MM_BUILD_TOOLS)
+  # mmplay on a virtual X server, driven by xdotool, checked by screenshots;
+  # skipped (77) only when Xvfb is not installed.
+  add_test(NAME mmplay_on_xvfb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmplay_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+    ${CMAKE_CURRENT_BINARY_DIR}/mmplay_work ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mmplay_on_xvfb PROPERTIES LABELS "cli;player" TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+  # mmdec's Y4M read by ffmpeg and mpv: every frame, the same pixels as its
+  # PNGs within the rounding of 8-bit Y'CbCr.
+  add_test(NAME y4m_interop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+    ${CMAKE_CURRENT_BINARY_DIR}/interop_work ${PROJECT_SOURCE_DIR})
+  set_tests_properties(y4m_interop PROPERTIES LABELS "cli;interop" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

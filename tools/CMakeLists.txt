@@ -36,3 +36,14 @@ mm_project_warnings(mmdec)
 add_executable(mmcat mmcat.cpp)
 target_link_libraries(mmcat PRIVATE mm_bitstream mm_imageio CLI11::CLI11)
 mm_project_warnings(mmcat)
+
+# mmplay: a player on the public C API alone (libmmdec.so, <mmdec/mmdec.h>),
+# built when SDL2 is installed (Debian: libsdl2-dev).
+find_package(SDL2 CONFIG QUIET)
+if(TARGET SDL2::SDL2)
+  add_executable(mmplay mmplay.cpp)
+  target_link_libraries(mmplay PRIVATE mmdec::mmdec SDL2::SDL2 CLI11::CLI11)
+  mm_project_warnings(mmplay)
+else()
+  message(STATUS "SDL2 not found: mmplay is not built")
+endif()

@@ -1,0 +1,483 @@
+// mmplay: a small player for morph-map streams, written against the public C
+// API alone (<mmdec/mmdec.h>, linked to libmmdec.so) and SDL2: what a player
+// that embeds the library needs, and no more.
+//
+// It plays the coded frames at the stream's frame rate; dragging the mouse
+// sideways moves the viewpoint continuously along the camera path, between
+// and through the keyframes (the "virtual hologram"): a position between two
+// coded frames of a face is shown as the face's view synthesised at the t in
+// between (mmdec_synthesize), a position on a coded frame as that frame.
+//
+// Keys: space pause/play, left/right step one frame, home/end first/last
+// frame, q or escape quit. The window title names what is shown: "frame K of
+// N" for a coded frame, "view F:T/65536" for a view synthesised from face F.
+#define SDL_MAIN_HANDLED
+#include <SDL.h>
+#include <mmdec/mmdec.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr std::uint32_t kTOne = 65536;  // t = 1 in the API's 1/65536 units
+
+// What is on screen: a coded frame, or the view of a face at t.
+struct View {
+  bool synthesized = false;
+  std::uint32_t frame = 0;        // a coded frame
+  std::uint32_t face = 0, t = 0;  // a synthesised view
+  bool operator==(const View&) const = default;
+};
+
+bool read_file(const std::string& path, std::vector<std::uint8_t>& out, std::string& error) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return error = std::strerror(errno), false;
+  std::uint8_t buffer[65536];
+  std::size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, f)) > 0) out.insert(out.end(), buffer, buffer + n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) return error = "read error", false;
+  return true;
+}
+
+class Stream {
+ public:
+  Stream() = default;
+  Stream(const Stream&) = delete;
+  Stream& operator=(const Stream&) = delete;
+  ~Stream() { mmdec_close(&ctx_); }
+
+  bool open(const std::string& path, std::string& error) {
+    std::vector<std::uint8_t> bytes;
+    if (!read_file(path, bytes, error)) return false;
+    MmdecSettings settings;
+    mmdec_default_settings(&settings);
+    if (const int r = mmdec_open(&ctx_, bytes.data(), bytes.size(), &settings); r < 0) {
+      error = ctx_ && *mmdec_last_error(ctx_) ? mmdec_last_error(ctx_) : mmdec_error_string(r);
+      return false;
+    }
+    mmdec_get_info(ctx_, &info_);
+    if (info_.frame_count == 0) return error = "the stream holds no frames", false;
+    frames_.resize(info_.frame_count);
+    for (std::uint32_t i = 0; i < info_.frame_count; ++i) mmdec_get_frame_info(ctx_, i, &frames_[i]);
+    // Along a run of frames of one face, t rises (the face's first source is
+    // the earlier keyframe, as mmenc writes them) or falls; a run whose t
+    // does not change counts as rising.
+    direction_.assign(info_.frame_count, 1);
+    for (std::uint32_t i = 0; i < info_.frame_count;) {
+      std::uint32_t end = i + 1;
+      if (frames_[i].kind == MMDEC_FRAME_FACE) {
+        while (end < info_.frame_count && frames_[end].kind == MMDEC_FRAME_FACE &&
+               frames_[end].ref_id == frames_[i].ref_id)
+          ++end;
+        const int dir = frames_[end - 1].t < frames_[i].t ? -1 : 1;
+        std::fill(direction_.begin() + i, direction_.begin() + end, dir);
+      }
+      i = end;
+    }
+    return true;
+  }
+
+  const MmdecStreamInfo& info() const { return info_; }
+  std::uint32_t last_frame() const { return info_.frame_count - 1; }
+
+  // The view at path position p in [0, last_frame()]: on a coded frame (p
+  // within 1/65536 of a frame of an integer) that frame; between two frames
+  // of one face, or between a keyframe and a frame of a face next to it, the
+  // face's view at the t that far between theirs; elsewhere (two keyframes in
+  // a row, two faces meeting) the nearer frame.
+  View view_at(double p) const {
+    p = std::clamp(p, 0.0, double(last_frame()));
+    const double whole = std::floor(p);
+    auto k = std::uint32_t(whole);
+    const auto frac = std::uint32_t(std::lround((p - whole) * kTOne));
+    if (frac == kTOne) ++k;
+    if (frac == 0 || frac == kTOne || k >= last_frame()) return coded(std::min(k, last_frame()));
+    const MmdecFrameInfo& a = frames_[k];
+    const MmdecFrameInfo& b = frames_[k + 1];
+    std::int64_t ta = 0, tb = 0;
+    std::uint32_t face = 0;
+    if (a.kind == MMDEC_FRAME_FACE && b.kind == MMDEC_FRAME_FACE && a.ref_id == b.ref_id) {
+      face = a.ref_id, ta = a.t, tb = b.t;
+    } else if (a.kind == MMDEC_FRAME_NODE && b.kind == MMDEC_FRAME_FACE) {
+      face = b.ref_id, tb = b.t, ta = direction_[k + 1] > 0 ? 0 : kTOne;
+    } else if (a.kind == MMDEC_FRAME_FACE && b.kind == MMDEC_FRAME_NODE) {
+      face = a.ref_id, ta = a.t, tb = direction_[k] > 0 ? kTOne : 0;
+    } else {
+      return coded(frac < kTOne / 2 ? k : k + 1);
+    }
+    const std::int64_t d = (tb - ta) * std::int64_t(frac);
+    const std::int64_t t = ta + (d >= 0 ? (d + kTOne / 2) >> 16 : -((-d + kTOne / 2) >> 16));
+    return View{true, 0, face, std::uint32_t(t)};
+  }
+
+  bool decode(const View& v, MmdecPicture& pic, std::string& error) {
+    const int r =
+        v.synthesized ? mmdec_synthesize(ctx_, v.face, v.t, &pic) : mmdec_decode_frame(ctx_, v.frame, &pic);
+    if (r < 0) return error = mmdec_last_error(ctx_), false;
+    return true;
+  }
+
+  std::string describe(const View& v) const {
+    char text[160];
+    if (v.synthesized) {
+      std::snprintf(text, sizeof text, "view %u:%u/65536 (t %.4f)", v.face, v.t, double(v.t) / kTOne);
+    } else {
+      const MmdecFrameInfo& f = frames_[v.frame];
+      if (f.kind == MMDEC_FRAME_NODE)
+        std::snprintf(text, sizeof text, "frame %u of %u (keyframe %u)", v.frame, info_.frame_count,
+                      f.ref_id);
+      else
+        std::snprintf(text, sizeof text, "frame %u of %u (face %u at t %.4f)", v.frame, info_.frame_count,
+                      f.ref_id, double(f.t) / kTOne);
+    }
+    return text;
+  }
+
+ private:
+  static View coded(std::uint32_t frame) { return View{false, frame, 0, 0}; }
+
+  MmdecContext* ctx_ = nullptr;
+  MmdecStreamInfo info_{};
+  std::vector<MmdecFrameInfo> frames_;
+  std::vector<int> direction_;  // per frame of a face: +1 if t rises along its run
+};
+
+// Writes an SDL surface as binary PPM (P6).
+bool write_ppm(SDL_Surface* surface, const std::string& path) {
+  SDL_Surface* rgb = SDL_ConvertSurfaceFormat(surface, SDL_PIXELFORMAT_RGB24, 0);
+  if (!rgb) return false;
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  bool ok = f != nullptr;
+  if (ok) {
+    std::fprintf(f, "P6\n%d %d\n255\n", rgb->w, rgb->h);
+    SDL_LockSurface(rgb);
+    for (int y = 0; y < rgb->h && ok; ++y)
+      ok = std::fwrite(static_cast<const std::uint8_t*>(rgb->pixels) + std::ptrdiff_t(y) * rgb->pitch, 3,
+                       std::size_t(rgb->w), f) == std::size_t(rgb->w);
+    SDL_UnlockSurface(rgb);
+    ok = std::fclose(f) == 0 && ok;
+  }
+  SDL_FreeSurface(rgb);
+  return ok;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+class Player {
+ public:
+  Player(Stream& stream, std::string name, int scale)
+      : stream_(stream), name_(std::move(name)), scale_(scale) {}
+  Player(const Player&) = delete;
+  Player& operator=(const Player&) = delete;
+  ~Player() {
+    if (window_) SDL_DestroyWindow(window_);
+    SDL_Quit();
+  }
+
+  bool open_window(std::string& error) {
+    // The window's own framebuffer (no GPU texture in between): the picture
+    // reaches the screen as decoded, byte for byte.
+    SDL_SetHint(SDL_HINT_FRAMEBUFFER_ACCELERATION, "0");
+    if (SDL_Init(SDL_INIT_VIDEO) != 0) return error = SDL_GetError(), false;
+    // With no display SDL falls back to drawing into memory: a player that
+    // shows nothing. Only when asked to (SDL_VIDEODRIVER=offscreen).
+    const std::string driver = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "";
+    if ((driver == "offscreen" || driver == "dummy") && !SDL_getenv("SDL_VIDEODRIVER"))
+      return error = "no display (DISPLAY is not set; SDL_VIDEODRIVER=offscreen draws into memory only)",
+             false;
+    const MmdecStreamInfo& info = stream_.info();
+    window_ = SDL_CreateWindow("mmplay", SDL_WINDOWPOS_UNDEFINED, SDL_WINDOWPOS_UNDEFINED,
+                               int(info.width) * scale_, int(info.height) * scale_, SDL_WINDOW_SHOWN);
+    if (!window_) return error = SDL_GetError(), false;
+    return true;
+  }
+
+  // Shows `v`: decodes it, scales it by whole pixels, presents it, then
+  // names it in the title (so that once the title says so, it is on screen).
+  bool show(const View& v, const std::string& state, std::string& error) {
+    if (!(have_shown_ && v == shown_)) {
+      MmdecPicture pic;
+      if (!stream_.decode(v, pic, error)) return false;
+      const bool drawn = draw(pic, error);
+      mmdec_picture_unref(&pic);
+      if (!drawn) return false;
+      shown_ = v;
+      have_shown_ = true;
+    }
+    const std::string title =
+        "mmplay - " + name_ + " - " + stream_.describe(v) + (state.empty() ? "" : " - ") + state;
+    if (title != title_) {
+      SDL_SetWindowTitle(window_, title.c_str());
+      title_ = title;
+    }
+    return true;
+  }
+
+  // Presents the last picture again (after the window was exposed).
+  void refresh() {
+    if (!have_shown_) return;
+    SDL_Surface* dst = SDL_GetWindowSurface(window_);
+    if (dst && dst->w == int(scaled_w_) && !scaled_.empty()) blit();
+  }
+
+  bool screenshot(const std::string& path, std::string& error) {
+    SDL_Surface* surface = SDL_GetWindowSurface(window_);
+    if (!surface) return error = SDL_GetError(), false;
+    const bool ok =
+        ends_with(path, ".bmp") ? SDL_SaveBMP(surface, path.c_str()) == 0 : write_ppm(surface, path);
+    if (!ok) return error = path + ": cannot write", false;
+    return true;
+  }
+
+  int window_width() const { return int(stream_.info().width) * scale_; }
+
+ private:
+  bool draw(const MmdecPicture& pic, std::string& error) {
+    const auto s = std::size_t(scale_);
+    scaled_w_ = pic.width * s;
+    scaled_h_ = pic.height * s;
+    scaled_.resize(scaled_w_ * scaled_h_ * 3);
+    for (std::size_t y = 0; y < pic.height; ++y) {
+      const std::uint8_t* src = pic.data + std::ptrdiff_t(y) * pic.stride;
+      std::uint8_t* row = scaled_.data() + y * s * scaled_w_ * 3;
+      for (std::size_t x = 0; x < pic.width; ++x)
+        for (std::size_t r = 0; r < s; ++r) std::memcpy(row + (x * s + r) * 3, src + x * 3, 3);
+      for (std::size_t r = 1; r < s; ++r) std::memcpy(row + r * scaled_w_ * 3, row, scaled_w_ * 3);
+    }
+    if (!blit()) return error = SDL_GetError(), false;
+    return true;
+  }
+
+  bool blit() {
+    SDL_Surface* dst = SDL_GetWindowSurface(window_);
+    if (!dst) return false;
+    SDL_Surface* src = SDL_CreateRGBSurfaceWithFormatFrom(scaled_.data(), int(scaled_w_), int(scaled_h_), 24,
+                                                          int(scaled_w_ * 3), SDL_PIXELFORMAT_RGB24);
+    if (!src) return false;
+    const bool ok = SDL_BlitSurface(src, nullptr, dst, nullptr) == 0 && SDL_UpdateWindowSurface(window_) == 0;
+    SDL_FreeSurface(src);
+    return ok;
+  }
+
+  Stream& stream_;
+  std::string name_;
+  int scale_;
+  SDL_Window* window_ = nullptr;
+  std::vector<std::uint8_t> scaled_;
+  std::size_t scaled_w_ = 0, scaled_h_ = 0;
+  View shown_;
+  bool have_shown_ = false;
+  std::string title_;
+};
+
+std::optional<std::pair<std::uint32_t, double>> parse_view(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos || colon == 0) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const unsigned long face = std::stoul(text.substr(0, colon), &used);
+    if (used != colon || face > UINT32_MAX) return std::nullopt;
+    const std::string t_text = text.substr(colon + 1);
+    const double t = std::stod(t_text, &used);
+    if (used != t_text.size() || !(t >= 0.0 && t <= 1.0)) return std::nullopt;
+    return std::make_pair(std::uint32_t(face), t);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mmplay: play a morph-map stream; drag the mouse sideways to move the viewpoint between keyframes\n"
+      "keys: space pause/play, left/right step, home/end, q quit",
+      "mmplay"};
+  std::string input, view_text, screenshot_path;
+  bool loop = false, autoexit = false, start_paused = false;
+  std::optional<double> fps;
+  std::optional<std::uint32_t> start, frame;
+  int scale = 1;
+  app.add_option("input", input, "Stream (.mmv)")->required();
+  app.add_flag("--loop", loop, "Start again after the last frame");
+  app.add_flag("--autoexit", autoexit, "Quit after the last frame (without --loop)");
+  app.add_option("--fps", fps, "Frame rate instead of the stream's")->check(CLI::PositiveNumber);
+  app.add_option("--start", start, "Start playing at this frame");
+  app.add_option("--frame", frame, "Show this frame, paused");
+  app.add_option("--view", view_text, "Show the view of face FACE at T in [0, 1] (FACE:T), paused");
+  app.add_flag("--paused", start_paused, "Start paused");
+  app.add_option("--scale", scale, "Show each pixel as N x N pixels")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  app.add_option(
+      "--screenshot", screenshot_path,
+      "Write the window's contents once the first picture is shown (PPM, or BMP for *.bmp) and quit");
+  CLI11_PARSE(app, argc, argv);
+
+  // Everything that can be wrong with the stream or the options is reported
+  // before a window opens.
+  Stream stream;
+  std::string error;
+  if (!stream.open(input, error)) {
+    std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
+    return 1;
+  }
+  const MmdecStreamInfo& info = stream.info();
+  for (const auto& [name, value] : {std::pair{"--start", start}, std::pair{"--frame", frame}})
+    if (value && *value > stream.last_frame()) {
+      std::fprintf(stderr, "mmplay: %s %u is past the last frame of %s (%u)\n", name, *value, input.c_str(),
+                   stream.last_frame());
+      return 2;
+    }
+  // --view: shown until the first key or drag. (Not a std::optional: GCC 12
+  // warns that its View may be used uninitialised.)
+  bool fixed = false;
+  View fixed_view;
+  if (!view_text.empty()) {
+    const auto parsed = parse_view(view_text);
+    if (!parsed) {
+      std::fprintf(stderr, "mmplay: --view '%s' is not FACE:T with T in [0, 1]\n", view_text.c_str());
+      return 2;
+    }
+    fixed = true;
+    fixed_view = View{true, 0, parsed->first, std::uint32_t(std::lround(parsed->second * kTOne))};
+    MmdecPicture pic;
+    if (!stream.decode(fixed_view, pic, error)) {
+      std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
+      return 1;
+    }
+    mmdec_picture_unref(&pic);
+  }
+  const double rate = fps ? *fps
+                      : info.frame_rate_num && info.frame_rate_den
+                          ? double(info.frame_rate_num) / info.frame_rate_den
+                          : 30.0;
+
+  SDL_SetMainReady();
+  Player player(stream, input.substr(input.find_last_of('/') + 1), scale);
+  if (!player.open_window(error)) {
+    std::fprintf(stderr, "mmplay: cannot open a window: %s\n", error.c_str());
+    return 1;
+  }
+
+  double pos = frame ? *frame : start ? *start : 0;
+  bool paused = frame || fixed || start_paused;
+  bool dragging = false;
+  int drag_x0 = 0;
+  double drag_p0 = 0;
+  const double period = 1.0 / rate;
+  const double ticks_per_second = double(SDL_GetPerformanceFrequency());
+  auto now = [&] { return double(SDL_GetPerformanceCounter()) / ticks_per_second; };
+  double next_frame = now() + period;
+  const std::uint32_t last = stream.last_frame();
+  int status = 0;
+
+  for (bool running = true; running;) {
+    const View v = fixed ? fixed_view : stream.view_at(pos);
+    if (!player.show(v, paused ? "paused" : "", error)) {
+      std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
+      status = 1;
+      break;
+    }
+    if (!screenshot_path.empty()) {
+      if (!player.screenshot(screenshot_path, error)) {
+        std::fprintf(stderr, "mmplay: %s\n", error.c_str());
+        status = 1;
+      }
+      break;
+    }
+
+    // Polls rather than waiting in SDL_WaitEventTimeout(): on X11, SDL 2.26
+    // wakes a waiting loop with an event sent to the window over a second
+    // connection, and on quitting one reached the server after the window
+    // was destroyed (a fatal BadWindow, seen under Xvfb).
+    int sleep_ms = 10;
+    if (!paused) sleep_ms = std::clamp(int(std::ceil((next_frame - now()) * 1000.0)), 0, 10);
+    if (!SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) {
+      SDL_PumpEvents();
+      if (!SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) SDL_Delay(Uint32(sleep_ms));
+    }
+    SDL_Event e;
+    while (SDL_PollEvent(&e)) {
+      switch (e.type) {
+        case SDL_QUIT: running = false; break;
+        case SDL_WINDOWEVENT:
+          if (e.window.event == SDL_WINDOWEVENT_EXPOSED) player.refresh();
+          break;
+        case SDL_KEYDOWN: {
+          const SDL_Keycode key = e.key.keysym.sym;
+          if (key == SDLK_q || key == SDLK_ESCAPE) {
+            running = false;
+          } else if (key == SDLK_SPACE) {
+            paused = !paused;
+            if (!paused) {
+              if (!fixed && pos >= last) pos = 0;  // play again from the start
+              pos = std::floor(pos);
+              next_frame = now() + period;
+            }
+            fixed = false;
+          } else if (key == SDLK_RIGHT || key == SDLK_LEFT || key == SDLK_HOME || key == SDLK_END) {
+            paused = true;
+            if (!fixed) {
+              if (key == SDLK_RIGHT) pos = std::min(double(last), std::floor(pos) + 1);
+              if (key == SDLK_LEFT) pos = std::max(0.0, std::ceil(pos) - 1);
+            }
+            if (key == SDLK_HOME) pos = 0;
+            if (key == SDLK_END) pos = last;
+            fixed = false;
+          }
+          break;
+        }
+        case SDL_MOUSEBUTTONDOWN:
+          if (e.button.button == SDL_BUTTON_LEFT) {
+            dragging = true;
+            drag_x0 = e.button.x;
+            drag_p0 = pos;
+            paused = true;
+            fixed = false;
+          }
+          break;
+        case SDL_MOUSEMOTION:
+          // The window's width spans the whole path.
+          if (dragging)
+            pos = std::clamp(drag_p0 + double(e.motion.x - drag_x0) * last / player.window_width(), 0.0,
+                             double(last));
+          break;
+        case SDL_MOUSEBUTTONUP:
+          if (e.button.button == SDL_BUTTON_LEFT) dragging = false;
+          break;
+        default: break;
+      }
+    }
+
+    if (running && !paused && now() >= next_frame) {
+      if (pos >= last) {
+        if (loop) {
+          pos = 0;
+        } else if (autoexit) {
+          running = false;
+        } else {
+          paused = true;
+        }
+      } else {
+        pos = std::floor(pos) + 1;
+      }
+      next_frame += period;
+      if (next_frame < now()) next_frame = now() + period;  // late: no burst to catch up
+    }
+  }
+  return status;
+}
