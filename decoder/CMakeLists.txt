@@ -15,9 +15,10 @@ add_library(mm_decoder STATIC
   src/keyframe_decoder.cpp
   src/mmdec_api.cpp
   src/stream_decoder.cpp
-  src/synthesize.cpp)
+  src/synthesize.cpp
+  src/worker_pool.cpp)
 target_include_directories(mm_decoder PUBLIC include src)
 target_compile_definitions(mm_decoder PRIVATE MMDEC_BUILDING)
-target_link_libraries(mm_decoder PUBLIC mm_bitstream mm_image PRIVATE PkgConfig::DAV1D)
+target_link_libraries(mm_decoder PUBLIC mm_bitstream mm_image Threads::Threads PRIVATE PkgConfig::DAV1D)
 set_target_properties(mm_decoder PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mm_project_warnings(mm_decoder)

@@ -31,6 +31,7 @@ mm_add_test(rate_control_test SOURCES rate_control_test.cpp LIBS mm_encoder mm_s
 mm_add_test(hole_patch_test SOURCES hole_patch_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 mm_add_test(quadtree_rd_test SOURCES quadtree_rd_test.cpp LIBS mm_encoder)
 target_include_directories(quadtree_rd_test PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
+mm_add_test(worker_pool_test SOURCES worker_pool_test.cpp LIBS mm_decoder)
 mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh

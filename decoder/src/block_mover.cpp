@@ -159,8 +159,9 @@ FrameParams face_params(const bs::Face& face, std::uint32_t t, const std::vector
 }
 
 void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
-                 Resampling resampling, Canvas& canvas) {
+                 Resampling resampling, Canvas& canvas, int only_source) {
   for (const bs::Block& b : face.blocks) {
+    if (only_source >= 0 && b.source != only_source) continue;
     if (b.source >= sources.size() || b.source >= canvas.sources() || b.size_log2 > 8) continue;
     const RgbImage& src = *sources[b.source];
     if (b.x >= src.width || b.y >= src.height) continue;

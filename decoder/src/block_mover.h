@@ -45,8 +45,10 @@ bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t 
                         const SourceParams& params, std::int32_t& dx, std::int32_t& dy);
 
 // Draws every block into its source's layer; blocks naming a source outside
-// `sources` are skipped (the parser rejects such streams first).
+// `sources` are skipped (the parser rejects such streams first). With
+// `only_source` >= 0, only that source's blocks: each layer depends only on
+// its own blocks, so layers can be drawn by different threads.
 void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
-                 Resampling resampling, Canvas& canvas);
+                 Resampling resampling, Canvas& canvas, int only_source = -1);
 
 }  // namespace mm::dec

@@ -61,23 +61,38 @@ std::size_t resolve_two(const LayerView& a, const LayerView& b, std::uint32_t wa
 }  // namespace
 
 std::size_t Canvas::resolve(const std::uint32_t* weights, RgbImage& out) {
+  prepare_output(out);
+  return resolve_rows(weights, out, 0, height_);
+}
+
+void Canvas::prepare_output(RgbImage& out) const {
   if (out.width != width_ || out.height != height_) out = RgbImage(width_, height_);
-  const std::size_t n = std::size_t(width_) * std::size_t(height_);
+}
+
+std::size_t Canvas::resolve_rows(const std::uint32_t* weights, RgbImage& out, int y0, int y1) {
+  // Every pixel is merged on its own, so any split into rows gives the same
+  // bytes.
+  const std::size_t first = std::size_t(y0) * std::size_t(width_);
+  const std::size_t n = std::size_t(y1 - y0) * std::size_t(width_);
   if (sources_ == 2 && weights[0] + weights[1] == 256) {
-    const LayerView a{layers_[0].rgb.data(), layers_[0].label.data(), layers_[0].covered.data()};
-    const LayerView b{layers_[1].rgb.data(), layers_[1].label.data(), layers_[1].covered.data()};
-    return resolve_two(a, b, weights[0], weights[1], n, out.pixels.data(), coverage_.data(), labels_.data());
+    const LayerView a{layers_[0].rgb.data() + 3 * first, layers_[0].label.data() + first,
+                      layers_[0].covered.data() + first};
+    const LayerView b{layers_[1].rgb.data() + 3 * first, layers_[1].label.data() + first,
+                      layers_[1].covered.data() + first};
+    return resolve_two(a, b, weights[0], weights[1], n, out.pixels.data() + 3 * first,
+                       coverage_.data() + first, labels_.data() + first);
   }
   LayerView view[kMaxSources];
   std::uint32_t w[kMaxSources];
   for (int s = 0; s < sources_; ++s) {
-    view[s] = {layers_[s].rgb.data(), layers_[s].label.data(), layers_[s].covered.data()};
+    view[s] = {layers_[s].rgb.data() + 3 * first, layers_[s].label.data() + first,
+               layers_[s].covered.data() + first};
     w[s] = weights[s];
   }
   const int sources = sources_;
-  std::uint8_t* const dst = out.pixels.data();
-  std::uint8_t* const coverage = coverage_.data();
-  std::uint16_t* const labels = labels_.data();
+  std::uint8_t* const dst = out.pixels.data() + 3 * first;
+  std::uint8_t* const coverage = coverage_.data() + first;
+  std::uint16_t* const labels = labels_.data() + first;
   std::size_t uncovered = 0;
   for (std::size_t i = 0; i < n; ++i) {
     // The nearest surface any layer shows here; ties go to the lower source.

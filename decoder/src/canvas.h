@@ -72,6 +72,10 @@ class Canvas {
   // leaving the merged coverage and labels for the hole fill. Uncovered
   // pixels are black. Returns the number of uncovered pixels.
   std::size_t resolve(const std::uint32_t* weights, RgbImage& out);
+  // The same in parts: size `out` once, then merge bands of rows [y0, y1)
+  // (from any threads, bands apart), summing what they return.
+  void prepare_output(RgbImage& out) const;
+  std::size_t resolve_rows(const std::uint32_t* weights, RgbImage& out, int y0, int y1);
 
   std::vector<std::uint8_t>& coverage() { return coverage_; }
   std::vector<std::uint16_t>& labels() { return labels_; }

@@ -73,6 +73,7 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   for (int s = 0; s < f->source_count; ++s) sources[s] = node_image(f->node_ids[std::size_t(s)], error);
   SynthesisOptions options;
   options.resampling = f->resampling == 1 ? Resampling::bilinear : Resampling::nearest;
+  options.threads = threads;
   if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
     return error = bs::describe(map_.faces[face_id], face_id) +
                    ": a frame's projective params do not fit the face",

@@ -19,10 +19,25 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   Canvas& canvas = scratch.canvas;
   const int layers = int(std::min<std::size_t>(sources.size(), kMaxSources));
   canvas.reset(sources[0]->width, sources[0]->height, layers);
-  move_blocks(face, sources, params, options.resampling, canvas);
+  WorkerPool& pool = scratch.pool;
+  pool.resize(options.threads);
+  // One layer per part; then the merge in bands of rows. Both are split so
+  // that no two parts write the same bytes.
+  pool.run(std::size_t(layers),
+           [&](std::size_t s) { move_blocks(face, sources, params, options.resampling, canvas, int(s)); });
   std::uint32_t weights[kMaxSources];
   for (int s = 0; s < kMaxSources; ++s) weights[s] = params.sources[s].weight;
-  stats.uncovered = canvas.resolve(weights, out);
+  canvas.prepare_output(out);
+  constexpr int kMaxBands = 64;
+  const int bands = std::min(pool.threads(), kMaxBands), height = canvas.height();
+  std::size_t uncovered[kMaxBands] = {};
+  pool.run(std::size_t(bands), [&](std::size_t k) {
+    const int y0 = int(std::int64_t(height) * std::int64_t(k) / bands);
+    const int y1 = int(std::int64_t(height) * std::int64_t(k + 1) / bands);
+    uncovered[k] = canvas.resolve_rows(weights, out, y0, y1);
+  });
+  stats.uncovered = 0;
+  for (std::size_t u : uncovered) stats.uncovered += u;
   if (options.fill && stats.uncovered > 0) {
     stats.fill = fill_holes(out, canvas.coverage(), canvas.labels(), scratch.fill);
   }

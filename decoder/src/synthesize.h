@@ -8,12 +8,14 @@
 #include "block_mover.h"
 #include "canvas.h"
 #include "hole_fill.h"
+#include "worker_pool.h"
 
 namespace mm::dec {
 
 struct SynthesisOptions {
   Resampling resampling = Resampling::nearest;
   bool fill = true;
+  int threads = 1;  // never changes the output
 };
 
 struct SynthesisStats {
@@ -27,6 +29,7 @@ struct SynthesisStats {
 struct SynthesisScratch {
   Canvas canvas;
   FillScratch fill;
+  WorkerPool pool;
 };
 
 SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const> sources,
