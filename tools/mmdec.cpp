@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/cli_util.h"
+#include "common/downsample.h"
 #include "common/md5.h"
 #include "common/y4m_writer.h"
 #include "input/sequence_reader.h"
@@ -87,6 +88,12 @@ int main(int argc, char** argv) {
   app.add_option("--t", view_t, "Synthesise the view of --face at this t in [0, 1] instead of coded frames");
   app.add_option("--face", view_face, "Face for --t")->capture_default_str();
   app.add_option("--threads", threads, "Decoder threads (0: automatic); never changes the output");
+  int downsample = 1;
+  app.add_option("--downsample", downsample,
+                 "Box-filter K x K pixels into one after decoding (anti-aliasing after morphing: encode "
+                 "renders K times the size, unfiltered); applies to -o, --y4m, --psnr")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
   CLI11_PARSE(app, argc, argv);
 
@@ -110,6 +117,23 @@ int main(int argc, char** argv) {
   MmdecStreamInfo info;
   mmdec_get_info(ctx, &info);
   int status = 0;
+  if (downsample > 1) {
+    if (md5 || !verify_path.empty()) {
+      std::fprintf(stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample\n");
+      mmdec_close(&ctx);
+      return 2;
+    }
+    if (info.width % std::uint32_t(downsample) || info.height % std::uint32_t(downsample)) {
+      std::fprintf(stderr, "mmdec: --downsample %d does not divide %s's frame size %ux%u\n", downsample,
+                   input.c_str(), info.width, info.height);
+      mmdec_close(&ctx);
+      return 2;
+    }
+  }
+  // What the frames are shown as: decoded, then filtered when asked.
+  auto shown = [&](const MmdecPicture& p) { return mm::cli::box_downsample(to_image(p), downsample); };
+  const std::uint32_t out_width = info.width / std::uint32_t(downsample),
+                      out_height = info.height / std::uint32_t(downsample);
 
   if (view_t) {
     if (!(*view_t >= 0.0 && *view_t <= 1.0)) {
@@ -126,7 +150,7 @@ int main(int argc, char** argv) {
     }
     if (md5) std::printf("%s  face%u@%u\n", picture_md5(pic).c_str(), view_face, t);
     try {
-      if (!out_dir.empty()) mm::io::write_png(out_dir, to_image(pic));
+      if (!out_dir.empty()) mm::io::write_png(out_dir, shown(pic));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mmdec: %s\n", e.what());
       status = 1;
@@ -161,10 +185,10 @@ int main(int argc, char** argv) {
   try {
     if (!psnr_json.empty()) {
       originals = mm::input::read_sequence(psnr_json);
-      if (originals->frames.size() != info.frame_count || std::uint32_t(originals->width) != info.width ||
-          std::uint32_t(originals->height) != info.height) {
+      if (originals->frames.size() != info.frame_count || std::uint32_t(originals->width) != out_width ||
+          std::uint32_t(originals->height) != out_height) {
         std::fprintf(stderr, "mmdec: %s does not describe this stream's %u frames of %ux%u\n",
-                     psnr_json.c_str(), info.frame_count, info.width, info.height);
+                     psnr_json.c_str(), info.frame_count, out_width, out_height);
         mmdec_close(&ctx);
         return 2;
       }
@@ -191,7 +215,7 @@ int main(int argc, char** argv) {
       }
     }
   }
-  mm::cli::Y4mWriter y4m(y4m_file, int(info.width), int(info.height), int(info.frame_rate_num),
+  mm::cli::Y4mWriter y4m(y4m_file, int(out_width), int(out_height), int(info.frame_rate_num),
                          int(info.frame_rate_den));
   // stdout carries the Y4M stream when asked to, so reports go to stderr then.
   std::FILE* report = y4m_file == stdout ? stderr : stdout;
@@ -233,15 +257,15 @@ int main(int argc, char** argv) {
       if (!out_dir.empty()) {
         char name[32];
         std::snprintf(name, sizeof name, "%06u.png", i);
-        mm::io::write_png(fs::path(out_dir) / name, to_image(pic));
+        mm::io::write_png(fs::path(out_dir) / name, shown(pic));
       }
-      if (y4m_file && !y4m.write_frame(to_image(pic))) {
+      if (y4m_file && !y4m.write_frame(shown(pic))) {
         std::fprintf(stderr, "mmdec: %s: write error\n", y4m_path.c_str());
         status = 1;
       }
       if (originals) {
         const mm::input::FrameData truth = mm::input::load_frame(*originals, i);
-        const mm::enc::Psnr p = mm::enc::psnr(to_image(pic), truth.color);
+        const mm::enc::Psnr p = mm::enc::psnr(shown(pic), truth.color);
         psnr_all.add(p);
         (key ? psnr_keys : psnr_between).add(p);
         per_frame.push_back({{"frame", i},
