@@ -37,6 +37,9 @@ mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder m
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/antialias_work)
 set_tests_properties(antialias_after_morphing PROPERTIES LABELS "cli" TIMEOUT 300)
+add_test(NAME motion_blur COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/motion_blur_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/motion_blur_work)
+set_tests_properties(motion_blur PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)

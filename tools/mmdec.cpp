@@ -19,6 +19,7 @@
 #include "common/cli_util.h"
 #include "common/downsample.h"
 #include "common/md5.h"
+#include "common/motion_blur.h"
 #include "common/y4m_writer.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
@@ -94,6 +95,12 @@ int main(int argc, char** argv) {
                  "renders K times the size, unfiltered); applies to -o, --y4m, --psnr")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  int motion_blur = 1;
+  app.add_option("--motion-blur", motion_blur,
+                 "Integrate each frame over its exposure from N views spaced evenly across it (paper 4.2; "
+                 "a box filter in time); applies to -o, --y4m, --psnr")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
   CLI11_PARSE(app, argc, argv);
 
@@ -117,12 +124,13 @@ int main(int argc, char** argv) {
   MmdecStreamInfo info;
   mmdec_get_info(ctx, &info);
   int status = 0;
+  if ((downsample > 1 || motion_blur > 1) && (md5 || !verify_path.empty())) {
+    std::fprintf(
+        stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample and --motion-blur\n");
+    mmdec_close(&ctx);
+    return 2;
+  }
   if (downsample > 1) {
-    if (md5 || !verify_path.empty()) {
-      std::fprintf(stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample\n");
-      mmdec_close(&ctx);
-      return 2;
-    }
     if (info.width % std::uint32_t(downsample) || info.height % std::uint32_t(downsample)) {
       std::fprintf(stderr, "mmdec: --downsample %d does not divide %s's frame size %ux%u\n", downsample,
                    input.c_str(), info.width, info.height);
@@ -236,8 +244,21 @@ int main(int argc, char** argv) {
       status = 1;
       break;
     }
+    mm::RgbImage blurred;
+    if (motion_blur > 1) {
+      std::string why;
+      if (!mm::cli::motion_blurred_frame(ctx, info, i, motion_blur, blurred, why)) {
+        std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", input.c_str(), i, why.c_str());
+        mmdec_picture_unref(&pic);
+        status = 1;
+        break;
+      }
+    }
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     const bool key = fi.kind == MMDEC_FRAME_NODE;
+    auto frame_image = [&] {
+      return mm::cli::box_downsample(motion_blur > 1 ? blurred : to_image(pic), downsample);
+    };
     (key ? ms_keys : ms_between) += ms;
     ++(key ? n_keys : n_between);
     try {
@@ -257,15 +278,15 @@ int main(int argc, char** argv) {
       if (!out_dir.empty()) {
         char name[32];
         std::snprintf(name, sizeof name, "%06u.png", i);
-        mm::io::write_png(fs::path(out_dir) / name, shown(pic));
+        mm::io::write_png(fs::path(out_dir) / name, frame_image());
       }
-      if (y4m_file && !y4m.write_frame(shown(pic))) {
+      if (y4m_file && !y4m.write_frame(frame_image())) {
         std::fprintf(stderr, "mmdec: %s: write error\n", y4m_path.c_str());
         status = 1;
       }
       if (originals) {
         const mm::input::FrameData truth = mm::input::load_frame(*originals, i);
-        const mm::enc::Psnr p = mm::enc::psnr(shown(pic), truth.color);
+        const mm::enc::Psnr p = mm::enc::psnr(frame_image(), truth.color);
         psnr_all.add(p);
         (key ? psnr_keys : psnr_between).add(p);
         per_frame.push_back({{"frame", i},
