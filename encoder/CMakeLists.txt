@@ -7,6 +7,7 @@ add_library(mm_encoder STATIC
   src/hole_patches.cpp
   src/keyframe_encoder.cpp
   src/keyframe_planner.cpp
+  src/lattice_encoder.cpp
   src/priority.cpp
   src/projective_model.cpp
   src/quadtree.cpp

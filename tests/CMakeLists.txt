@@ -32,6 +32,7 @@ mm_add_test(hole_patch_test SOURCES hole_patch_test.cpp LIBS mm_encoder mm_decod
 mm_add_test(quadtree_rd_test SOURCES quadtree_rd_test.cpp LIBS mm_encoder)
 target_include_directories(quadtree_rd_test PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
 mm_add_test(worker_pool_test SOURCES worker_pool_test.cpp LIBS mm_decoder)
+mm_add_test(lattice_test SOURCES lattice_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
@@ -112,3 +113,11 @@ if(MM_BUILD_TOOLS)
     ${CMAKE_CURRENT_BINARY_DIR}/interop_work ${PROJECT_SOURCE_DIR})
   set_tests_properties(y4m_interop PROPERTIES LABELS "cli;interop" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
+
+# The streaming C API (mmdec_open_stream, mmdec_send_data, mmdec_get_picture):
+# encoder streams and the conformance suite sent in pieces.
+mm_add_test(streaming_api_test SOURCES streaming_api_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
+mm_add_test(streaming_limits_test SOURCES streaming_limits_test.cpp
+  LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
+mm_add_test(streaming_conformance_test SOURCES streaming_conformance_test.cpp LIBS mm_decoder mm_cli_common)
+target_compile_definitions(streaming_conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")

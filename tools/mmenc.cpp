@@ -12,6 +12,7 @@
 #include "common/cli_util.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
+#include "mm/enc/lattice_encoder.h"
 #include "mm/enc/sequence_encoder.h"
 
 namespace {
@@ -137,6 +138,14 @@ int main(int argc, char** argv) {
   app.add_option("--fps", fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", stats_path, "Write statistics (sizes by part, blocks) as JSON");
   std::string frames_text;
+  bool no_lattice = false;
+  int lattice_step = 2;
+  app.add_option("--lattice-step", lattice_step,
+                 "For a lattice of viewpoints (every frame has lattice_index): nodes every N positions, "
+                 "each cell of nodes two triangles")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 16));
+  app.add_flag("--no-lattice", no_lattice, "Encode a lattice's frames as one sequence instead");
   app.add_option("--frames", frames_text,
                  "Encode only frames A:B (inclusive) as a closed segment; join segments with mmcat");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
@@ -226,6 +235,32 @@ int main(int argc, char** argv) {
       settings.target_bytes = std::size_t(std::max(1.0, bitrate_kbps * 1000.0 / 8.0 * seconds));
     }
     mm::cli::Progress bar("mmenc", !quiet && isatty(STDERR_FILENO) != 0);
+    // A lattice of viewpoints (every frame with a lattice_index) becomes
+    // triangles of nodes unless asked otherwise.
+    const bool lattice = !no_lattice && frames_text.empty() &&
+                         std::all_of(seq.frames.begin(), seq.frames.end(),
+                                     [](const auto& f) { return f.lattice_col >= 0 && f.lattice_row >= 0; });
+    if (lattice) {
+      mm::enc::LatticeSettings ls;
+      ls.step = lattice_step;
+      ls.arc.threshold_px = settings.arc.threshold_px;
+      ls.arc.max_block_log2 = settings.arc.max_block_log2;
+      ls.keyframe = settings.keyframe;
+      ls.fps_num = settings.fps_num;
+      ls.fps_den = settings.fps_den;
+      mm::enc::LatticeStats lstats;
+      const std::vector<std::uint8_t> stream = mm::enc::encode_lattice(
+          source, ls, lstats,
+          [&](std::size_t done, std::size_t total) { bar.update(int(done), int(total)); });
+      mm::io::write_binary_file(output, stream);
+      if (!quiet)
+        std::printf(
+            "mmenc: %dx%d lattice -> %s: %zu bytes (%zu nodes every %d positions: keyframes %zu; %zu "
+            "triangles: maps %zu), %zu blocks, %.2f s\n",
+            lstats.cols, lstats.rows, output.c_str(), lstats.bytes_total, lstats.nodes, lattice_step,
+            lstats.bytes_keyframes, lstats.faces, lstats.bytes_maps, lstats.blocks, lstats.seconds);
+      return 0;
+    }
     mm::enc::SequenceStats stats;
     const std::vector<std::uint8_t> stream = mm::enc::encode_sequence(
         source, settings, stats,
