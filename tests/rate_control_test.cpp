@@ -57,3 +57,32 @@ TEST(RateControl, LosslessKeyframesHaveNoSizeTarget) {
 }
 
 }  // namespace
+
+namespace {
+
+std::size_t rd_keyframes(const mm::testing::MuseumSequence& seq, int quality) {
+  mm::enc::SequenceSettings s;
+  s.adaptive_keyframes = true;
+  s.rd_keyframes = true;
+  s.keyframe.lossless = false;
+  s.keyframe.quality = quality;
+  s.hole_patches = false;
+  mm::enc::SequenceStats stats;
+  mm::enc::encode_sequence(seq.source(), s, stats);
+  return stats.keyframes;
+}
+
+TEST(RateDistortionKeyframes, CheaperErrorMeansFewerKeyframesAndAStillCameraNeedsOne) {
+  const auto still = mm::testing::render_museum_sequence(mm::scene::PathKind::still, 10, 10, 64, 48);
+  EXPECT_EQ(rd_keyframes(*still, 60), 1u);
+  // A lower keyframe quality prices error lower per bit, so arcs (whose cost
+  // is mostly error) win more often: never more keyframes than at a higher
+  // quality.
+  const auto dolly = mm::testing::render_museum_sequence(mm::scene::PathKind::dolly, 60, 17, 96, 64);
+  const std::size_t low = rd_keyframes(*dolly, 10), high = rd_keyframes(*dolly, 90);
+  std::printf("dolly 96x64, 17 frames: %zu keyframes at quality 10, %zu at quality 90\n", low, high);
+  EXPECT_LE(low, high);
+  EXPECT_LT(low, 17u);
+}
+
+}  // namespace

@@ -69,8 +69,9 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "transforms.json of the sequence")->required();
   app.add_option("-o,--output", output, "Output stream (.mmv)")->required();
   app.add_option("--keyint", keyint_text,
-                 "Frames from one keyframe to the next, or auto: a keyframe only where the in-betweens "
-                 "would fall below --psnr-target")
+                 "Frames from one keyframe to the next; auto: a keyframe only where the in-betweens "
+                 "would fall below --psnr-target; rd: where a keyframe costs less per frame than a longer "
+                 "arc (bits plus error at the keyframe codec's exchange rate)")
       ->capture_default_str();
   app.add_option(
          "--psnr-target", psnr_target,
@@ -163,15 +164,17 @@ int main(int argc, char** argv) {
   }
   settings.fps_num = num;
   settings.fps_den = den;
-  if (keyint_text == "auto") {
+  if (keyint_text == "auto" || keyint_text == "rd") {
     settings.adaptive_keyframes = true;
+    settings.rd_keyframes = keyint_text == "rd";
   } else {
     try {
       std::size_t used = 0;
       settings.keyint = std::stoi(keyint_text, &used);
       if (used != keyint_text.size() || settings.keyint < 1) throw std::invalid_argument("keyint");
     } catch (const std::exception&) {
-      std::fprintf(stderr, "mmenc: --keyint '%s' is not a positive number or auto\n", keyint_text.c_str());
+      std::fprintf(stderr, "mmenc: --keyint '%s' is not a positive number, auto or rd\n",
+                   keyint_text.c_str());
       return 2;
     }
   }

@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 
+#include "mm/bitstream/block_list.h"
 #include "mm/enc/metrics.h"
 #include "synthesize.h"
 
@@ -46,6 +47,7 @@ ArcEncoding encode_between(FrameCache& cache, const FrameSource& source, std::si
 struct ArcQuality {
   double worst_psnr = std::numeric_limits<double>::infinity();
   double worst_holes = 0;  // fraction of a frame no block reached, before the fill
+  double sse = 0;          // summed over the in-betweens and R, G, B
 };
 
 // How the in-betweens of an arc come out, decoded as a decoder would.
@@ -62,7 +64,9 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
     const auto* exact = arc.face.motion_model == 1 ? &arc.projective[k] : nullptr;
     const dec::SynthesisStats st = dec::synthesize(
         arc.face, sources, dec::face_params(arc.face, arc.t[k], exact), options, scratch, out);
-    q.worst_psnr = std::min(q.worst_psnr, psnr(out, cache.get(f).color).rgb);
+    const Psnr p = psnr(out, cache.get(f).color);
+    q.worst_psnr = std::min(q.worst_psnr, p.rgb);
+    q.sse += p.mse_rgb * 3.0 * double(p.pixels);
     q.worst_holes = std::max(q.worst_holes, double(st.uncovered) / double(out.pixels.size() / 3));
   }
   return q;
@@ -88,6 +92,61 @@ KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& setti
   for (std::size_t i = 0; i + 1 < plan.keys.size(); ++i)
     plan.arcs.push_back(encode_between(cache, source, plan.keys[i], plan.keys[i + 1], settings));
   plan.arcs_tried = plan.arcs.size();
+  return plan;
+}
+
+KeyframePlan plan_rate_distortion(const FrameSource& source, const SequenceSettings& settings,
+                                  const KeyframePrice& price,
+                                  const std::function<void(std::size_t)>& progress) {
+  KeyframePlan plan;
+  FrameCache cache(source);
+  const std::size_t last = source.frame_count - 1;
+  const double pixels = double(source.width) * double(source.height);
+  // What the next keyframe costs and still misses by, per the first one.
+  const double key_cost = price.bits_per_px * pixels + price.sse_per_px * pixels / price.lambda;
+  std::size_t k = 0;
+  plan.keys.push_back(0);
+  while (k < last) {
+    if (still_from(source, k)) {
+      plan.still_tail = true;
+      break;
+    }
+    // The cost per frame of an arc of length L: the next keyframe's bits,
+    // the block list's bits and the in-betweens' squared error in bits at
+    // the exchange rate lambda, over the L frames it covers. Lengths 1, 2,
+    // 4, ... are tried while the cost per frame keeps falling.
+    const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
+    double best_cost = std::numeric_limits<double>::infinity();
+    std::size_t best = k + 1;
+    ArcEncoding best_arc;
+    for (std::size_t step = 1;; step *= 2) {
+      const std::size_t j = std::min(limit, k + step);
+      ArcEncoding arc = encode_between(cache, source, k, j, settings);
+      ++plan.arcs_tried;
+      double cost = key_cost;
+      if (j > k + 1) {
+        const ArcQuality q = judge(cache, arc, k, j, settings);
+        const double map_bits = 8.0 * double(bs::write_block_list(arc.face, std::uint32_t(source.width),
+                                                                  std::uint32_t(source.height), 3)
+                                                 .size());
+        cost += map_bits + q.sse / price.lambda;
+      }
+      cost /= double(j - k);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = j;
+        best_arc = std::move(arc);
+      } else {
+        break;
+      }
+      if (j == limit) break;
+    }
+    plan.keys.push_back(best);
+    plan.arcs.push_back(std::move(best_arc));
+    k = best;
+    cache.forget_before(k);
+    if (progress) progress(k);
+  }
   return plan;
 }
 

@@ -25,6 +25,21 @@ struct KeyframePlan {
 // Fixed spacing: keyframes every `keyint` frames and at the last frame.
 KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& settings);
 
+// The price of bits against squared error, and what a keyframe costs.
+struct KeyframePrice {
+  double lambda = 1.0;      // squared error (R, G, B summed) per bit
+  double bits_per_px = 12;  // a keyframe's
+  double sse_per_px = 0;    // a keyframe's remaining error
+};
+
+// By rate and distortion (--keyint rd): from each keyframe, the arc length
+// (1, 2, 4, ... up to max_keyint) with the lowest cost per frame, where cost
+// is the next keyframe's bits, the block list's bits and the in-betweens'
+// squared error divided by lambda.
+KeyframePlan plan_rate_distortion(const FrameSource& source, const SequenceSettings& settings,
+                                  const KeyframePrice& price,
+                                  const std::function<void(std::size_t)>& progress = {});
+
 // Adaptive: settings.psnr_target and settings.max_keyint bound the arcs.
 KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& settings,
                            const std::function<void(std::size_t)>& progress = {});

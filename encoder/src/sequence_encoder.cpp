@@ -242,8 +242,9 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   // One exchange rate between bits and squared error for every decision
   // that trades them (blocks, sent pixels): the keyframe codec's own.
   const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
+  const bool rd_plan = settings.adaptive_keyframes && settings.rd_keyframes;
   PatchPrice price;
-  if (patches_wanted || settings.rd_quadtree) {
+  if (patches_wanted || settings.rd_quadtree || rd_plan) {
     RgbImage first;
     DepthImage depth;
     source.load(0, first, depth);
@@ -254,12 +255,17 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   }
   // Half the progress bar for planning, half for coding keyframes.
   const std::size_t total = source.frame_count;
-  const KeyframePlan plan = settings.adaptive_keyframes ? plan_adaptive(source, settings,
-                                                                        [&](std::size_t k) {
-                                                                          if (progress)
-                                                                            progress(k / 2, total);
-                                                                        })
-                                                        : plan_fixed(source, settings);
+  const KeyframePlan plan =
+      rd_plan                       ? plan_rate_distortion(source, settings,
+                                                           {stats.rd_lambda, price.bits_per_px, price.coded_sse_per_px},
+                                                           [&](std::size_t k) {
+                                       if (progress) progress(k / 2, total);
+                                     })
+                            : settings.adaptive_keyframes ? plan_adaptive(source, settings,
+                                                                          [&](std::size_t k) {
+                                                      if (progress) progress(k / 2, total);
+                                                    })
+                                                          : plan_fixed(source, settings);
   stats.frames = source.frame_count;
   stats.keyframes = plan.keys.size();
   stats.faces = plan.arcs.size();

@@ -23,6 +23,10 @@ struct SequenceSettings {
   // missing from both keyframes and it stays within psnr_drop dB of the
   // shortest arc from the same keyframe.
   bool adaptive_keyframes = false;
+  // With adaptive_keyframes: place them by rate and distortion instead (the
+  // arc length with the lowest cost per frame at the keyframe codec's
+  // exchange rate between bits and error; psnr_target is then not used).
+  bool rd_keyframes = false;
   double psnr_target = 35.0;
   double psnr_drop = 4.0;
   double hole_limit = 0.01;
