@@ -23,7 +23,7 @@ ap.add_argument("--frames", type=int, default=24)
 ap.add_argument("--size", default="320x240")
 ap.add_argument("--samples", type=int, default=16)
 ap.add_argument("--point-sampled", action="store_true",
-                help="one sample per pixel at its centre: aliased, like a point-sampling renderer")
+                help="every sample at the pixel centre (no pixel filter): aliased, like a point-sampling renderer")
 ap.add_argument("--path", default="arc", choices=["arc", "crane", "still"])
 args = ap.parse_args(argv)
 width, height = (int(v) for v in args.size.split("x"))
@@ -135,7 +135,10 @@ def pose(u):
 
 scene.render.engine = "CYCLES"
 scene.cycles.device = "CPU"
-scene.cycles.samples = 1 if args.point_sampled else args.samples
+scene.cycles.samples = args.samples
+# Debian's Blender has no denoiser: the remaining path-tracing noise differs
+# from frame to frame, which no interpolation can predict (more samples
+# lower it).
 scene.cycles.use_denoising = False
 scene.cycles.seed = 0
 scene.cycles.use_animated_seed = False
