@@ -1,10 +1,11 @@
 # Renders a test scene with Blender's Cycles on the CPU into the layout mmenc
 # reads: DIR/images/frame_NNNNN.png (8-bit sRGB), DIR/depth/frame_NNNNN.exr
-# (multilayer EXR holding ViewLayer.Depth.Z, Cycles' distance along the ray)
+# (multilayer EXR holding ViewLayer.Depth.Z: in Blender 3.x Cycles writes the
+# planar depth, distance along the view axis, measured against the ground)
 # and DIR/transforms.json (nerfstudio style, camera-to-world, depth_kind
-# "ray"). The scene is built here, so no asset is needed: a textured ground,
+# "planar"). The scene is built here, so no asset is needed: a textured ground,
 # boxes, spheres, a torus, thin poles and a wire, under an open sky (depth
-# inf), with a curved camera path (an arc whose radius and height change).
+# 1e10), with a curved camera path (an arc whose radius and height change).
 #   blender -b -P render_scene.py -- --out DIR [--frames 24] [--size 320x240]
 #           [--samples 16] [--point-sampled] [--path arc|crane|still]
 import argparse
@@ -177,4 +178,4 @@ for i in range(args.frames):
 fl = 0.5 * width / math.tan(0.5 * cam.data.angle)  # the angle spans the wider side
 with open(os.path.join(args.out, "transforms.json"), "w") as f:
     json.dump({"w": width, "h": height, "fl_x": fl, "fl_y": fl, "cx": width / 2, "cy": height / 2,
-               "depth_kind": "ray", "frames": frames}, f, indent=1)
+               "depth_kind": "planar", "frames": frames}, f, indent=1)
