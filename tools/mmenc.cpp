@@ -114,10 +114,11 @@ int main(int argc, char** argv) {
          "of each block, rotation removed), or auto (whichever is closer per arc)")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "trajectory", "projective"}));
-  bool no_patches = false, patch_any_tile = false;
+  bool patches = false, patch_any_tile = false;
   double patch_lambda = 1.0;
-  app.add_flag("--no-patches", no_patches,
-               "Send no pixels of in-betweens (hole patches); the fill guesses them all");
+  app.add_flag("--patches,!--no-patches", patches,
+               "Send pixels of in-betweens where the hole fill misses by more than they cost (off by "
+               "default: on the museum paths they cost more rate than they give PSNR, see the README)");
   app.add_option(
          "--patch-lambda", patch_lambda,
          "Price of sent pixels relative to the keyframe codec's rate-distortion slope (higher: fewer)")
@@ -191,7 +192,7 @@ int main(int argc, char** argv) {
   settings.keyframe.quality = quality;
   settings.keyframe.speed = speed;
   settings.bilinear = !nearest;
-  settings.hole_patches = !no_patches;
+  settings.hole_patches = patches;
   settings.rd_quadtree = quadtree == "rd";
   settings.map_lambda = map_lambda;
   settings.patch_lambda = patch_lambda;

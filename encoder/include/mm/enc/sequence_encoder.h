@@ -47,7 +47,7 @@ struct SequenceSettings {
   // rate-distortion slope times patch_lambda (higher: fewer patches). With
   // patch_any_tile, any tile may be sent (a coded correction for regions that
   // interpolation gets wrong, e.g. aliased texture). Off with a size target.
-  bool hole_patches = true;
+  bool hole_patches = false;  // measured: on by default they cost more rate than they give
   // The quadtree by rate and distortion (ArcSettings::rd_lambda) at the
   // keyframe codec's rate-distortion slope times map_lambda, instead of by
   // arc.threshold_px.
