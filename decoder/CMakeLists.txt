@@ -10,11 +10,16 @@ pkg_check_modules(DAV1D REQUIRED IMPORTED_TARGET dav1d)
 add_library(mm_decoder STATIC
   src/block_mover.cpp
   src/canvas.cpp
+  src/chunk_input.cpp
+  src/frame_schedule.cpp
   src/hole_fill.cpp
   src/hole_patch.cpp
   src/keyframe_decoder.cpp
   src/mmdec_api.cpp
+  src/mmdec_stream_api.cpp
+  src/picture_ref.cpp
   src/stream_decoder.cpp
+  src/stream_session.cpp
   src/synthesize.cpp
   src/worker_pool.cpp)
 target_include_directories(mm_decoder PUBLIC include src)

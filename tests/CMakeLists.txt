@@ -59,7 +59,7 @@ mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_decoder mm_sc
 # too) they are also built as libFuzzer programs.
 option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
-  fuzz_stream_scan fuzz_keyframe fuzz_synthesize)
+  fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_bitstream)

@@ -107,13 +107,17 @@ void StreamWriter::chunk(const char* type, std::uint32_t id, const std::vector<s
     e.offset = bytes_.size();
     index_.push_back(e);
   }
-  ByteWriter w;
-  w.u32(std::uint32_t(payload.size()));
-  w.bytes(type, 4);
-  w.bytes(payload);
-  const std::uint32_t crc = crc32(w.data().data() + 4, w.size() - 4);
-  w.u32(crc);
-  bytes_.insert(bytes_.end(), w.data().begin(), w.data().end());
+  // Written in place (no staging buffer), which also keeps GCC 12 at -O3
+  // from a false -Wstringop-overflow on the small inserts.
+  const std::size_t start = bytes_.size();
+  bytes_.resize(start + 12 + payload.size());
+  std::uint8_t* p = bytes_.data() + start;
+  const auto size = std::uint32_t(payload.size());
+  for (int i = 0; i < 4; ++i) p[i] = std::uint8_t(size >> (8 * i));
+  std::memcpy(p + 4, type, 4);
+  if (!payload.empty()) std::memcpy(p + 8, payload.data(), payload.size());
+  const std::uint32_t crc = crc32(p + 4, payload.size() + 4);
+  for (int i = 0; i < 4; ++i) p[8 + payload.size() + std::size_t(i)] = std::uint8_t(crc >> (8 * i));
 }
 
 void StreamWriter::node(const Node& n) {
@@ -192,158 +196,244 @@ std::vector<std::uint8_t> StreamWriter::finish() {
   return std::move(bytes_);
 }
 
-bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error) {
-  map = StreamMap{};
-  if (size < kFileHeaderSize || std::memcmp(data, kSignature.data(), kSignature.size()) != 0)
+bool StreamScanner::signature_possible(const std::uint8_t* data, std::size_t size, std::string& error) {
+  if (std::memcmp(data, kSignature.data(), std::min(size, kSignature.size())) != 0)
     return error = "not a morph-map stream (bad signature)", false;
+  return true;
+}
+
+bool StreamScanner::file_header(const std::uint8_t* data, std::string& error) {
+  if (!signature_possible(data, kFileHeaderSize, error)) return false;
   if (data[8] != kVersionMajor)
     return error = "unsupported stream version " + std::to_string(data[8]) + "." + std::to_string(data[9]) +
                    " (this decoder reads version 1.x)",
            false;
   if (data[10] != 0 || data[11] != 0) return error = "file header: reserved bytes must be zero", false;
+  version_minor_ = data[9];
+  have_file_header_ = true;
+  return true;
+}
 
-  std::size_t pos = kFileHeaderSize;
-  bool have_header = false, have_end = false, have_index = false;
-  std::uint64_t index_offset = 0;
-  ChunkRef index_chunk;
-  std::vector<std::uint8_t> frame_seen;
-  std::vector<ChunkRef> all;
-  while (pos < size) {
-    ChunkRef c;
-    c.offset = pos;
-    if (size - pos < 12)
-      return error = "stream is truncated inside the chunk at offset " + std::to_string(pos), false;
-    ByteReader r(data + pos, size - pos);
-    c.size = r.u32();
-    std::memcpy(c.type.data(), r.take(4), 4);
-    const std::string where = type_name(c.type) + " chunk at offset " + std::to_string(pos);
-    if (c.size > kMaxChunkSize)
-      return error = where + ": size " + std::to_string(c.size) + " exceeds the limit", false;
-    if (r.remaining() < std::size_t(c.size) + 4)
-      return error = "stream is truncated inside the " + where, false;
-    c.payload = r.take(c.size);
-    const std::uint32_t stored = r.u32();
-    const std::uint32_t computed = crc32(data + pos + 4, std::size_t(c.size) + 4);
-    if (stored != computed) return error = where + ": checksum mismatch (the chunk is damaged)", false;
-    pos += std::size_t(c.size) + 12;
-    ++map.chunk_count;
-    if (have_end) return error = where + ": data after SEND", false;
+bool StreamScanner::chunk_header(const std::uint8_t* data, std::uint64_t offset, ChunkRef& c,
+                                 std::string& error) {
+  ByteReader r(data, 8);
+  c.offset = offset;
+  c.size = r.u32();
+  std::memcpy(c.type.data(), r.take(4), 4);
+  c.payload = data + 8;
+  if (c.size > kMaxChunkSize)
+    return error = type_name(c.type) + " chunk at offset " + std::to_string(offset) + ": size " +
+                   std::to_string(c.size) + " exceeds the limit",
+           false;
+  return true;
+}
 
-    if (!have_header) {
-      if (!type_is(c, "SEQH")) return error = "the first chunk must be SEQH, found " + where, false;
-      ByteReader hr(c.payload, c.size);
-      if (!read_header_fields(hr, map.header, error)) return false;
-      have_header = true;
-      // Every frame needs a FRAM chunk of at least kMinFrameChunk bytes: a
-      // count the stream cannot hold is rejected before it sizes a table.
-      if (std::uint64_t(map.header.frame_count) * kMinFrameChunk > size)
-        return error = "stream is truncated or SEQH is wrong: " + std::to_string(map.header.frame_count) +
-                       " frames cannot fit in " + std::to_string(size) + " bytes",
-               false;
-      map.nodes.resize(map.header.node_count);
-      map.faces.resize(map.header.face_count);
-      map.frames.resize(map.header.frame_count);
-      frame_seen.assign(map.header.frame_count, 0);
-      continue;
-    }
-    ByteReader pr(c.payload, c.size);
-    if (type_is(c, "NODE") || type_is(c, "FACE")) {
-      const bool is_node = type_is(c, "NODE");
-      const std::uint32_t id = pr.u32();
-      auto& table = is_node ? map.nodes : map.faces;
-      if (!pr.ok() || id >= table.size())
-        return error = where + ": id " + std::to_string(id) + " is outside the header's count", false;
-      if (table[id].payload) return error = where + ": id " + std::to_string(id) + " appears twice", false;
-      table[id] = c;
-      all.push_back(c);
-    } else if (type_is(c, "PTCH")) {
-      const std::uint32_t frame = pr.u32();
-      if (!pr.ok() || frame >= map.frames.size())
-        return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
-               false;
-      if (frame_seen[frame])
-        return error = where + ": comes after the record of frame " + std::to_string(frame), false;
-      if (map.patches.empty()) map.patches.resize(map.frames.size());
-      if (map.patches[frame].payload)
-        return error = where + ": frame " + std::to_string(frame) + " has two", false;
-      map.patches[frame] = c;
-      all.push_back(c);
-    } else if (type_is(c, "FRAM")) {
-      FrameRecord f;
-      f.frame_index = pr.u32();
-      const std::uint32_t type = pr.u8();
-      f.ref_id = pr.u32();
-      f.t = pr.u32();
-      f.t2 = pr.u32();
-      const std::uint32_t param_count = pr.u8();
-      if (param_count > 3) return error = where + ": projective_param_count exceeds 3", false;
-      f.projective.resize(param_count);
-      for (ProjectiveParams& p : f.projective)
-        if (!read_projective(pr, p)) return error = where + ": projective params out of range", false;
-      const std::uint32_t holes = pr.u32();
-      if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size for a frame record", false;
-      const std::string fw = where + " (frame " + std::to_string(f.frame_index) + ")";
-      if (f.frame_index >= map.frames.size()) return error = fw + ": frame_index out of range", false;
-      if (frame_seen[f.frame_index]) return error = fw + ": frame appears twice", false;
-      if (type > 1) return error = fw + ": unknown frame_type " + std::to_string(type), false;
-      f.type = FrameType(type);
-      if (holes > 1) return error = fw + ": hole_patch_count must be 0 or 1", false;
-      const bool has_patch = !map.patches.empty() && map.patches[f.frame_index].payload;
-      if (holes == 1 && !has_patch)
-        return error = fw + ": hole_patch_count is 1 but no PTCH precedes it", false;
-      if (holes == 0 && has_patch)
-        return error = fw + ": a PTCH precedes it but hole_patch_count is 0", false;
-      if (holes == 1 && f.type != FrameType::face)
-        return error = fw + ": a node frame has no hole patch", false;
-      f.hole_patch_count = holes;
-      if (f.type == FrameType::node) {
-        if (f.ref_id >= map.nodes.size() || !map.nodes[f.ref_id].payload)
-          return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
-        if (f.t != 0 || f.t2 != 0 || param_count != 0)
-          return error = fw + ": a node frame carries no t or params", false;
-      } else {
-        if (f.ref_id >= map.faces.size() || !map.faces[f.ref_id].payload)
-          return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
-        if (std::uint64_t(f.t) + f.t2 > 65536u)
-          return error = fw + ": t + t2 = " + std::to_string(std::uint64_t(f.t) + f.t2) + " exceeds 65536",
-                 false;
-      }
-      map.frames[f.frame_index] = f;
-      frame_seen[f.frame_index] = 1;
-      all.push_back(c);
-    } else if (type_is(c, "INDX")) {
-      if (have_index) return error = where + ": a second INDX", false;
-      have_index = true;
-      index_chunk = c;
-    } else if (type_is(c, "SEND")) {
-      index_offset = pr.u64();
-      if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size", false;
-      have_end = true;
-    } else if (c.type[0] >= 'A' && c.type[0] <= 'Z') {
-      return error = where + ": unknown critical chunk type", false;
-    }  // lowercase first letter: ancillary, skipped
+bool StreamScanner::keeps_payload(const std::array<char, 4>& type) {
+  for (const char* t : {"NODE", "FACE", "PTCH", "INDX"})
+    if (std::memcmp(type.data(), t, 4) == 0) return true;
+  return false;
+}
+
+bool StreamScanner::add_header(const ChunkRef& c, const std::string& where, std::string& error) {
+  if (!type_is(c, "SEQH")) return error = "the first chunk must be SEQH, found " + where, false;
+  ByteReader hr(c.payload, c.size);
+  if (!read_header_fields(hr, header_, error)) return false;
+  // Every frame needs a FRAM chunk of at least kMinFrameChunk bytes: a
+  // count the stream cannot hold is rejected before it sizes a table.
+  if (limits_.stream_size && std::uint64_t(header_.frame_count) * kMinFrameChunk > limits_.stream_size)
+    return error = "stream is truncated or SEQH is wrong: " + std::to_string(header_.frame_count) +
+                   " frames cannot fit in " + std::to_string(limits_.stream_size) + " bytes",
+           false;
+  if (limits_.max_pixels && std::uint64_t(header_.width) * header_.height > limits_.max_pixels)
+    return error = "frame size " + std::to_string(header_.width) + "x" + std::to_string(header_.height) +
+                   " exceeds the configured pixel limit",
+           false;
+  // Only now: a header that failed a check must not pass for one (a seek
+  // keeps the header).
+  have_header_ = true;
+  header_end_ = c.offset + 12 + c.size;
+  return true;
+}
+
+bool StreamScanner::add_frame(const ChunkRef& c, const std::string& where, std::string& error) {
+  ByteReader pr(c.payload, c.size);
+  FrameRecord f;
+  f.frame_index = pr.u32();
+  const std::uint32_t type = pr.u8();
+  f.ref_id = pr.u32();
+  f.t = pr.u32();
+  f.t2 = pr.u32();
+  const std::uint32_t param_count = pr.u8();
+  if (param_count > 3) return error = where + ": projective_param_count exceeds 3", false;
+  f.projective.resize(param_count);
+  for (ProjectiveParams& p : f.projective)
+    if (!read_projective(pr, p)) return error = where + ": projective params out of range", false;
+  const std::uint32_t holes = pr.u32();
+  if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size for a frame record", false;
+  const std::string fw = where + " (frame " + std::to_string(f.frame_index) + ")";
+  if (f.frame_index >= header_.frame_count) return error = fw + ": frame_index out of range", false;
+  if (frames_.contains(f.frame_index)) return error = fw + ": frame appears twice", false;
+  if (type > 1) return error = fw + ": unknown frame_type " + std::to_string(type), false;
+  f.type = FrameType(type);
+  if (holes > 1) return error = fw + ": hole_patch_count must be 0 or 1", false;
+  const bool has_patch = patches_.contains(f.frame_index);
+  if (holes == 1 && !has_patch) return error = fw + ": hole_patch_count is 1 but no PTCH precedes it", false;
+  if (holes == 0 && has_patch) return error = fw + ": a PTCH precedes it but hole_patch_count is 0", false;
+  if (holes == 1 && f.type != FrameType::face) return error = fw + ": a node frame has no hole patch", false;
+  f.hole_patch_count = holes;
+  if (f.type == FrameType::node) {
+    if (f.ref_id >= header_.node_count || !nodes_.contains(f.ref_id))
+      return error = fw + ": names node " + std::to_string(f.ref_id) + ", which has not been sent", false;
+    if (f.t != 0 || f.t2 != 0 || param_count != 0)
+      return error = fw + ": a node frame carries no t or params", false;
+  } else {
+    if (f.ref_id >= header_.face_count || !faces_.contains(f.ref_id))
+      return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
+    if (std::uint64_t(f.t) + f.t2 > 65536u)
+      return error = fw + ": t + t2 = " + std::to_string(std::uint64_t(f.t) + f.t2) + " exceeds 65536", false;
   }
-  if (!have_header) return error = "stream has no SEQH chunk", false;
-  if (!have_end) return error = "stream is truncated: it does not end with a SEND chunk", false;
-  for (std::size_t i = 0; i < frame_seen.size(); ++i)
-    if (!frame_seen[i]) return error = "frame " + std::to_string(i) + " has no frame record", false;
+  const std::uint32_t index = f.frame_index;
+  frames_.emplace(index, std::move(f));
+  return true;
+}
+
+bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, std::string& error,
+                              ChunkRef* accepted) {
+  ChunkRef c;
+  if (!chunk_header(data, offset, c, error)) return false;
+  const std::string where = type_name(c.type) + " chunk at offset " + std::to_string(offset);
+  const std::uint32_t stored = ByteReader(data + 8 + c.size, 4).u32();
+  if (stored != crc32(data + 4, std::size_t(c.size) + 4))
+    return error = where + ": checksum mismatch (the chunk is damaged)", false;
+  ++chunk_count_;
+  if (have_end_) return error = where + ": data after SEND", false;
+  if (accepted) *accepted = c;
+  if (!have_header_) return add_header(c, where, error);
+
+  ByteReader pr(c.payload, c.size);
+  if (type_is(c, "NODE") || type_is(c, "FACE")) {
+    const bool is_node = type_is(c, "NODE");
+    const std::uint32_t id = pr.u32();
+    auto& table = is_node ? nodes_ : faces_;
+    if (!pr.ok() || id >= (is_node ? header_.node_count : header_.face_count))
+      return error = where + ": id " + std::to_string(id) + " is outside the header's count", false;
+    if (table.contains(id)) return error = where + ": id " + std::to_string(id) + " appears twice", false;
+    table.emplace(id, c);
+  } else if (type_is(c, "PTCH")) {
+    const std::uint32_t frame = pr.u32();
+    if (!pr.ok() || frame >= header_.frame_count)
+      return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
+             false;
+    if (frames_.contains(frame))
+      return error = where + ": comes after the record of frame " + std::to_string(frame), false;
+    if (patches_.contains(frame))
+      return error = where + ": frame " + std::to_string(frame) + " has two", false;
+    patches_.emplace(frame, c);
+  } else if (type_is(c, "FRAM")) {
+    if (!add_frame(c, where, error)) return false;
+  } else if (type_is(c, "INDX")) {
+    if (have_index_) return error = where + ": a second INDX", false;
+    have_index_ = true;
+    index_chunk_ = c;
+    return true;
+  } else if (type_is(c, "SEND")) {
+    index_offset_ = pr.u64();
+    if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size", false;
+    have_end_ = true;
+    return true;
+  } else if (c.type[0] >= 'A' && c.type[0] <= 'Z') {
+    return error = where + ": unknown critical chunk type", false;
+  } else {
+    return true;  // lowercase first letter: ancillary, skipped
+  }
+  records_.push_back({c.type, c.offset});
+  return true;
+}
+
+bool StreamScanner::check_index(std::string& error) const {
+  if (index_offset_ != index_chunk_.offset) return error = "SEND does not point at the INDX chunk", false;
+  ByteReader ir(index_chunk_.payload, index_chunk_.size);
+  const std::uint32_t n = ir.u32();
+  if (!ir.ok() || n != records_.size() || ir.remaining() != std::size_t(n) * 16)
+    return error = "INDX does not list every record", false;
+  for (const RecordPlace& c : records_) {
+    const std::uint8_t* t = ir.take(4);
+    ir.u32();
+    const std::uint64_t off = ir.u64();
+    if (std::memcmp(t, c.type.data(), 4) != 0 || off != c.offset)
+      return error = "INDX disagrees with the chunk at offset " + std::to_string(c.offset), false;
+  }
+  return true;
+}
+
+bool StreamScanner::finish(const std::uint8_t* rest, std::size_t size, std::uint64_t offset,
+                           std::string& error) {
+  if (!have_file_header_) return error = "not a morph-map stream (bad signature)", false;
+  if (size > 0 && size < 12)
+    return error = "stream is truncated inside the chunk at offset " + std::to_string(offset), false;
+  if (size > 0) {
+    std::array<char, 4> type;
+    std::memcpy(type.data(), rest + 4, 4);
+    return error = "stream is truncated inside the " + type_name(type) + " chunk at offset " +
+                   std::to_string(offset),
+           false;
+  }
+  if (!have_header_) return error = "stream has no SEQH chunk", false;
+  if (!have_end_) return error = "stream is truncated: it does not end with a SEND chunk", false;
+  if (resumed_) return true;  // the records before the resume point were not seen
+  // No duplicates and no index past the count: when fewer than frame_count
+  // frames have a record, the first gap is among the first size() + 1.
+  for (std::uint32_t i = 0; frames_.size() < header_.frame_count; ++i)
+    if (!frames_.contains(i)) return error = "frame " + std::to_string(i) + " has no frame record", false;
   // The index must describe exactly the records found.
-  if (have_index) {
-    if (index_offset != index_chunk.offset) return error = "SEND does not point at the INDX chunk", false;
-    ByteReader ir(index_chunk.payload, index_chunk.size);
-    const std::uint32_t n = ir.u32();
-    if (!ir.ok() || n != all.size() || ir.remaining() != std::size_t(n) * 16)
-      return error = "INDX does not list every record", false;
-    for (const ChunkRef& c : all) {
-      const std::uint8_t* t = ir.take(4);
-      ir.u32();
-      const std::uint64_t off = ir.u64();
-      if (std::memcmp(t, c.type.data(), 4) != 0 || off != c.offset)
-        return error = "INDX disagrees with the chunk at offset " + std::to_string(c.offset), false;
+  if (have_index_) return check_index(error);
+  if (index_offset_ != 0) return error = "SEND points at an INDX chunk that is not there", false;
+  return true;
+}
+
+void StreamScanner::resume() {
+  have_end_ = have_index_ = false;
+  resumed_ = true;
+  index_offset_ = 0;
+  index_chunk_ = ChunkRef{};
+  nodes_.clear();
+  faces_.clear();
+  patches_.clear();
+  frames_.clear();
+  records_.clear();
+}
+
+void StreamScanner::take(StreamMap& map) {
+  map = StreamMap{};
+  map.header = header_;
+  map.nodes.resize(header_.node_count);
+  for (const auto& [id, c] : nodes_) map.nodes[id] = c;
+  map.faces.resize(header_.face_count);
+  for (const auto& [id, c] : faces_) map.faces[id] = c;
+  map.frames.resize(header_.frame_count);
+  for (auto& [index, f] : frames_) map.frames[index] = std::move(f);
+  if (!patches_.empty()) map.patches.resize(header_.frame_count);
+  for (const auto& [frame, c] : patches_) map.patches[frame] = c;
+  map.chunk_count = chunk_count_;
+}
+
+bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error) {
+  map = StreamMap{};
+  StreamScanner scanner({.stream_size = size});
+  std::size_t pos = 0;
+  if (size >= kFileHeaderSize) {
+    if (!scanner.file_header(data, error)) return false;
+    pos = kFileHeaderSize;
+    while (size - pos >= 12) {
+      ChunkRef c;
+      if (!StreamScanner::chunk_header(data + pos, pos, c, error)) return false;
+      if (size - pos - 12 < c.size) break;  // truncated inside it: finish() says so
+      if (!scanner.add_chunk(data + pos, pos, error)) return false;
+      pos += std::size_t(c.size) + 12;
     }
-  } else if (index_offset != 0) {
-    return error = "SEND points at an INDX chunk that is not there", false;
   }
+  if (!scanner.finish(data + pos, size - pos, pos, error)) return false;
+  scanner.take(map);
   return true;
 }
 

@@ -1,51 +1,53 @@
-// The public C API over the C++ internals. Nothing here may throw across the
-// boundary: every entry point catches and turns failures into error codes.
-#include <cerrno>
+// The public C API over the C++ internals: the functions of a whole stream
+// in memory (mmdec_stream_api.cpp has the streaming ones). Nothing here may
+// throw across the boundary: every entry point catches and turns failures
+// into error codes.
+#include <cstddef>
 #include <cstring>
-#include <new>
 #include <string>
 
-#include "mmdec/mmdec.h"
-#include "stream_decoder.h"
+#include "mmdec_context.h"
+#include "picture_ref.h"
 
-struct MmdecContext {
-  mm::dec::StreamDecoder decoder;
-  std::string last_error;
-  // A context whose open failed only answers mmdec_last_error(): its stream
-  // was not (fully) validated, so nothing may be decoded from it.
-  bool opened = false;
-};
+using mm::dec::StreamSession;
+using mm::dec::api::guarded;
+
+// The settings kept their size: the new fields came out of the reserved bytes.
+static_assert(sizeof(MmdecSettings) == offsetof(MmdecSettings, allocator) + 56);
+static_assert(sizeof(void (*)(void)) == sizeof(void*));
+// Pictures of programs built against 0.1.0 end at `ref`.
+static_assert(mm::dec::api::kPictureV1Size == offsetof(MmdecPicture, ref) + sizeof(void*));
+
+namespace mm::dec::api {
+
+int status_code(MmdecContext* c, StreamSession::Status s, std::string& error) {
+  switch (s) {
+    case StreamSession::Status::ok: return 0;
+    case StreamSession::Status::again: return MMDEC_ERR(EAGAIN);
+    case StreamSession::Status::end: return MMDEC_ERR(ENODATA);
+    case StreamSession::Status::stopped: return MMDEC_ERR(EBADMSG);
+    case StreamSession::Status::failed: c->fail(std::move(error)); return MMDEC_ERR(EBADMSG);
+    case StreamSession::Status::misuse: c->fail(std::move(error)); return MMDEC_ERR(EINVAL);
+  }
+  return MMDEC_ERR(EINVAL);
+}
+
+}  // namespace mm::dec::api
 
 namespace {
 
-struct PictureRef {
-  mm::RgbImage image;
-};
-
-int fill_picture(mm::RgbImage&& img, std::uint32_t frame_index, MmdecPicture* out) {
-  auto* ref = new (std::nothrow) PictureRef{std::move(img)};
-  if (!ref) return MMDEC_ERR(ENOMEM);
-  out->data = ref->image.pixels.data();
-  out->stride = ptrdiff_t(ref->image.width) * 3;
-  out->width = std::uint32_t(ref->image.width);
-  out->height = std::uint32_t(ref->image.height);
-  out->format = MMDEC_PIXEL_RGB24;
-  out->frame_index = frame_index;
-  out->ref = ref;
-  return 0;
-}
-
-template <class F>
-int guarded(MmdecContext* c, F&& f) {
-  try {
-    return f();
-  } catch (const std::bad_alloc&) {
-    if (c) c->last_error = "out of memory";
-    return MMDEC_ERR(ENOMEM);
-  } catch (const std::exception& e) {
-    if (c) c->last_error = e.what();
-    return MMDEC_ERR(EINVAL);
+// A decoded image as a picture of the 0.1.0 functions: only the fields
+// their callers have are written.
+int hand_out(MmdecContext* c, mm::RgbImage&& img, std::uint32_t frame_index, MmdecPicture* out) {
+  MmdecPicture p;
+  std::string why;
+  const int rc = mm::dec::api::make_picture(std::move(img), c->allocator, frame_index, {}, p, why);
+  if (rc < 0) {
+    if (!why.empty()) c->fail(std::move(why));
+    return rc;
   }
+  std::memcpy(out, &p, mm::dec::api::kPictureV1Size);
+  return 0;
 }
 
 }  // namespace
@@ -64,19 +66,17 @@ void mmdec_default_settings(MmdecSettings* s) {
 int mmdec_open(MmdecContext** out, const uint8_t* data, size_t size, const MmdecSettings* s) {
   if (!out) return MMDEC_ERR(EINVAL);
   *out = nullptr;
-  if ((!data && size) || !s) return MMDEC_ERR(EINVAL);
-  // Not new (std::nothrow): the context's constructor allocates too
-  // (libstdc++'s std::deque does), and its bad_alloc must not escape.
-  MmdecContext* c = nullptr;
-  const int made = guarded(nullptr, [&] {
-    c = new MmdecContext;
-    return 0;
-  });
-  if (made < 0) return made;
+  if ((!data && size) || !s || !mm::dec::api::settings_valid(*s)) return MMDEC_ERR(EINVAL);
+  int code = 0;
+  MmdecContext* c = mm::dec::api::new_context(*s, code);
+  if (!c) return code;
   *out = c;
   return guarded(c, [&] {
-    c->decoder.threads = s->n_threads > 0 ? s->n_threads : 1;
-    if (!c->decoder.open(data, size, s->max_pixels, c->last_error)) return MMDEC_ERR(EBADMSG);
+    std::string why;
+    if (!c->session.open_whole(data, size, why)) {
+      c->fail(std::move(why));
+      return MMDEC_ERR(EBADMSG);
+    }
     c->opened = true;
     return 0;
   });
@@ -84,8 +84,10 @@ int mmdec_open(MmdecContext** out, const uint8_t* data, size_t size, const Mmdec
 
 int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
   if (!c || !c->opened || !info) return MMDEC_ERR(EINVAL);
+  const mm::bs::StreamScanner& records = c->session.records();
+  if (!records.has_header()) return MMDEC_ERR(EAGAIN);
   std::memset(info, 0, sizeof *info);
-  const mm::bs::SequenceHeader& h = c->decoder.map().header;
+  const mm::bs::SequenceHeader& h = records.header();
   info->width = h.width;
   info->height = h.height;
   info->frame_count = h.frame_count;
@@ -94,43 +96,47 @@ int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
   info->node_count = h.node_count;
   info->face_count = h.face_count;
   info->version_major = mm::bs::kVersionMajor;
-  info->version_minor = std::uint32_t(c->decoder.version_minor());
+  info->version_minor = std::uint32_t(records.version_minor());
   return 0;
 }
 
 int mmdec_get_frame_info(const MmdecContext* c, uint32_t frame_index, MmdecFrameInfo* info) {
-  if (!c || !c->opened || !info || frame_index >= c->decoder.map().frames.size()) return MMDEC_ERR(EINVAL);
-  const mm::bs::FrameRecord& f = c->decoder.map().frames[frame_index];
-  info->kind = f.type == mm::bs::FrameType::node ? MMDEC_FRAME_NODE : MMDEC_FRAME_FACE;
-  info->ref_id = f.ref_id;
-  info->t = f.t;
+  if (!c || !c->opened || !info) return MMDEC_ERR(EINVAL);
+  const mm::bs::StreamScanner& records = c->session.records();
+  if (!records.has_header()) return MMDEC_ERR(EAGAIN);
+  if (frame_index >= records.header().frame_count) return MMDEC_ERR(EINVAL);
+  const mm::bs::FrameRecord* f = records.frame(frame_index);
+  if (!f) return MMDEC_ERR(EAGAIN);
+  info->kind = f->type == mm::bs::FrameType::node ? MMDEC_FRAME_NODE : MMDEC_FRAME_FACE;
+  info->ref_id = f->ref_id;
+  info->t = f->t;
   return 0;
 }
 
 int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
-  std::memset(out, 0, sizeof *out);
+  std::memset(out, 0, mm::dec::api::kPictureV1Size);
   return guarded(c, [&] {
     mm::RgbImage img;
-    if (!c->decoder.decode_frame(frame_index, img, c->last_error)) return MMDEC_ERR(EBADMSG);
-    return fill_picture(std::move(img), frame_index, out);
+    std::string why;
+    const int rc = mm::dec::api::status_code(c, c->session.decode_frame(frame_index, img, why), why);
+    return rc < 0 ? rc : hand_out(c, std::move(img), frame_index, out);
   });
 }
 
 int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
-  std::memset(out, 0, sizeof *out);
+  std::memset(out, 0, mm::dec::api::kPictureV1Size);
   return guarded(c, [&] {
     mm::RgbImage img;
-    if (!c->decoder.synthesize_view(face_id, t, img, c->last_error)) return MMDEC_ERR(EBADMSG);
-    return fill_picture(std::move(img), UINT32_MAX, out);
+    std::string why;
+    const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, img, why), why);
+    return rc < 0 ? rc : hand_out(c, std::move(img), UINT32_MAX, out);
   });
 }
 
 void mmdec_picture_unref(MmdecPicture* p) {
-  if (!p) return;
-  delete static_cast<PictureRef*>(p->ref);
-  std::memset(p, 0, sizeof *p);
+  if (p) mm::dec::api::drop_reference(*p);
 }
 
 const char* mmdec_last_error(const MmdecContext* c) {
@@ -143,6 +149,8 @@ const char* mmdec_error_string(int error) {
     case MMDEC_ERR(EINVAL): return "invalid argument";
     case MMDEC_ERR(ENOMEM): return "out of memory";
     case MMDEC_ERR(EBADMSG): return "invalid or damaged stream";
+    case MMDEC_ERR(EAGAIN): return "try again: send more data, or get the pictures ready first";
+    case MMDEC_ERR(ENODATA): return "end of stream: every picture has been returned";
     default: return "unknown error";
   }
 }

@@ -11,30 +11,23 @@ constexpr std::size_t kNodeCache = 6, kFaceCache = 3;
 
 }  // namespace
 
-bool StreamDecoder::open(const std::uint8_t* data, std::size_t size, std::uint64_t max_pixels,
-                         std::string& error) {
-  data_.assign(data, data + size);
-  if (!bs::scan_stream(data_.data(), data_.size(), map_, error)) return false;
-  const std::uint64_t pixels = std::uint64_t(map_.header.width) * map_.header.height;
-  if (max_pixels && pixels > max_pixels)
-    return error = "frame size " + std::to_string(map_.header.width) + "x" +
-                   std::to_string(map_.header.height) + " exceeds the configured pixel limit",
-           false;
-  return true;
+void StreamDecoder::clear_caches() {
+  nodes_.clear();
+  faces_.clear();
 }
 
 const RgbImage* StreamDecoder::node_image(std::uint32_t id, std::string& error) {
   for (auto& [nid, img] : nodes_)
     if (nid == id) return &img;
-  if (id >= map_.nodes.size() || !map_.nodes[id].payload)
-    return error = "node " + std::to_string(id) + " is not in the stream", nullptr;
+  const bs::ChunkRef* chunk = records_->node(id);
+  if (!chunk) return error = "node " + std::to_string(id) + " is not in the stream", nullptr;
   bs::Node node;
-  if (!bs::read_node(map_.nodes[id], node, error)) return nullptr;
+  if (!bs::read_node(*chunk, node, error)) return nullptr;
   RgbImage img;
   std::string why;
-  if (!decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(), int(map_.header.width),
-                       int(map_.header.height), img, why, threads))
-    return error = bs::describe(map_.nodes[id], id) + ": " + why, nullptr;
+  if (!decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(), int(header().width),
+                       int(header().height), img, why, threads))
+    return error = bs::describe(*chunk, id) + ": " + why, nullptr;
   if (nodes_.size() >= kNodeCache) nodes_.pop_front();
   nodes_.emplace_back(id, std::move(img));
   return &nodes_.back().second;
@@ -43,14 +36,14 @@ const RgbImage* StreamDecoder::node_image(std::uint32_t id, std::string& error) 
 const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
   for (auto& [fid, f] : faces_)
     if (fid == id) return &f;
-  if (id >= map_.faces.size() || !map_.faces[id].payload)
-    return error = "face " + std::to_string(id) + " is not in the stream", nullptr;
+  const bs::ChunkRef* chunk = records_->face(id);
+  if (!chunk) return error = "face " + std::to_string(id) + " is not in the stream", nullptr;
   bs::Face f;
-  if (!bs::read_face(map_.faces[id], map_.header, map_.header.node_count, f, error)) return nullptr;
+  if (!bs::read_face(*chunk, header(), header().node_count, f, error)) return nullptr;
   for (int s = 0; s < f.source_count; ++s)
-    if (!map_.nodes[f.node_ids[std::size_t(s)]].payload)
-      return error = bs::describe(map_.faces[id], id) + ": names node " +
-                     std::to_string(f.node_ids[std::size_t(s)]) + ", which is not in the stream",
+    if (!records_->node(f.node_ids[std::size_t(s)]))
+      return error = bs::describe(*chunk, id) + ": names node " + std::to_string(f.node_ids[std::size_t(s)]) +
+                     ", which is not in the stream",
              nullptr;
   if (faces_.size() >= kFaceCache) faces_.pop_front();
   faces_.emplace_back(id, std::move(f));
@@ -63,7 +56,8 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   const bs::Face* f = face(face_id, error);
   if (!f) return false;
   if (f->source_count == 2 && t2 != 0)
-    return error = bs::describe(map_.faces[face_id], face_id) + ": t2 must be 0 for a two-source face", false;
+    return error = bs::describe(*records_->face(face_id), face_id) + ": t2 must be 0 for a two-source face",
+           false;
   const RgbImage* sources[3] = {nullptr, nullptr, nullptr};
   for (int s = 0; s < f->source_count; ++s) {
     // Decoding a node may evict another from the cache, so fetch them all
@@ -75,7 +69,7 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   options.resampling = f->resampling == 1 ? Resampling::bilinear : Resampling::nearest;
   options.threads = threads;
   if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
-    return error = bs::describe(map_.faces[face_id], face_id) +
+    return error = bs::describe(*records_->face(face_id), face_id) +
                    ": a frame's projective params do not fit the face",
            false;
   synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
@@ -84,11 +78,13 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
 }
 
 bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string& error) {
-  if (index >= map_.frames.size())
+  if (index >= header().frame_count)
     return error = "frame " + std::to_string(index) + " is past the end (" +
-                   std::to_string(map_.frames.size()) + " frames)",
+                   std::to_string(header().frame_count) + " frames)",
            false;
-  const bs::FrameRecord& fr = map_.frames[index];
+  const bs::FrameRecord* record = records_->frame(index);
+  if (!record) return error = "frame " + std::to_string(index) + " has not arrived", false;
+  const bs::FrameRecord& fr = *record;
   if (fr.type == bs::FrameType::node) {
     const RgbImage* img = node_image(fr.ref_id, error);
     if (!img) return false;
@@ -98,7 +94,9 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
   if (!synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2)) return false;
   if (fr.hole_patch_count == 0) return true;
   bs::HolePatch patch;
-  return bs::read_patch(map_.patches[index], map_.header, patch, error) &&
+  const bs::ChunkRef* chunk = records_->patch(index);
+  if (!chunk) return error = "frame " + std::to_string(index) + ": its PTCH has not arrived", false;
+  return bs::read_patch(*chunk, header(), patch, error) &&
          apply_hole_patch(patch, out, mosaic_, error, threads);
 }
 

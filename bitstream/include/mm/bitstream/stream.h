@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "mm/bitstream/syntax.h"
@@ -64,8 +65,98 @@ struct StreamMap {
   std::size_t chunk_count = 0;
 };
 
-// Scans and validates the container and every frame record. On failure
-// returns false with an error naming the chunk (type, number, offset).
+// The container parsing process (spec.md 3.9) fed one chunk at a time, so
+// that a stream can be validated as it arrives (the decoder's streaming input)
+// with exactly the checks, in the order and with the messages, that
+// scan_stream() applies to a whole stream. A driver calls file_header() on the
+// first 12 bytes, then for each chunk chunk_header() on its first 12 bytes and
+// add_chunk() once the whole chunk is there, and finish() at the end of the
+// stream. Every error is final: a driver stops at the first.
+//
+// The tables grow only as records arrive, never from the header's counts (a
+// header may claim 2^24 frames in 61 bytes). Only a driver that knows the
+// stream's size can reject such a header at once (Limits::stream_size).
+class StreamScanner {
+ public:
+  struct Limits {
+    // The whole stream's size, when known: SEQH's frame_count is then checked
+    // against it (spec.md 3.4: 33 bytes per frame). 0: unknown.
+    std::uint64_t stream_size = 0;
+    // Frames of more pixels are refused as soon as SEQH is read, before a
+    // decoder allocates any picture. 0: only the limits of spec.md 6.
+    std::uint64_t max_pixels = 0;
+  };
+  struct RecordPlace {
+    std::array<char, 4> type{};
+    std::uint64_t offset = 0;
+  };
+
+  StreamScanner() = default;
+  explicit StreamScanner(Limits limits) : limits_(limits) {}
+
+  // False once the first `size` bytes of a stream (any number) cannot begin
+  // one: its signature is wrong.
+  static bool signature_possible(const std::uint8_t* data, std::size_t size, std::string& error);
+  // The 12-byte file header.
+  bool file_header(const std::uint8_t* data, std::string& error);
+  // The size and type of the chunk at `offset`, from its first 12 bytes; false
+  // if its size exceeds the limit.
+  static bool chunk_header(const std::uint8_t* data, std::uint64_t offset, ChunkRef& chunk,
+                           std::string& error);
+  // The whole chunk at `offset` (12 + its size bytes): its CRC, its place in
+  // the stream, its record. `accepted`, if given, receives the chunk. The
+  // scanner keeps pointing into the chunks keeps_payload() names: their bytes
+  // must stay where they are while the scanner (or its map) is used.
+  bool add_chunk(const std::uint8_t* data, std::uint64_t offset, std::string& error,
+                 ChunkRef* accepted = nullptr);
+  static bool keeps_payload(const std::array<char, 4>& type);
+  // The end of the stream: `rest` holds the `size` bytes after the last whole
+  // chunk, at `offset` (all the bytes before the file header was complete).
+  bool finish(const std::uint8_t* rest, std::size_t size, std::uint64_t offset, std::string& error);
+  // For a stream resumed at a chunk boundary after SEQH (a seek): forgets
+  // every record and the index; the checks of finish() that need the whole
+  // stream (every frame has a record, INDX lists every record) are skipped.
+  void resume();
+
+  bool has_header() const { return have_header_; }
+  const SequenceHeader& header() const { return header_; }
+  int version_minor() const { return version_minor_; }
+  std::uint64_t header_end() const { return header_end_; }  // offset just past SEQH
+  bool resumed() const { return resumed_; }
+  // A record, or null while the stream has not carried it.
+  const ChunkRef* node(std::uint32_t id) const { return find(nodes_, id); }
+  const ChunkRef* face(std::uint32_t id) const { return find(faces_, id); }
+  const ChunkRef* patch(std::uint32_t frame_index) const { return find(patches_, frame_index); }
+  const FrameRecord* frame(std::uint32_t frame_index) const { return find(frames_, frame_index); }
+  // The tables as scan_stream() returns them (moves the frame records out).
+  void take(StreamMap& map);
+
+ private:
+  template <class T>
+  static const T* find(const std::unordered_map<std::uint32_t, T>& table, std::uint32_t id) {
+    const auto it = table.find(id);
+    return it == table.end() ? nullptr : &it->second;
+  }
+  bool add_header(const ChunkRef& c, const std::string& where, std::string& error);
+  bool add_frame(const ChunkRef& c, const std::string& where, std::string& error);
+  bool check_index(std::string& error) const;
+
+  Limits limits_;
+  bool have_file_header_ = false, have_header_ = false, have_end_ = false, have_index_ = false;
+  bool resumed_ = false;
+  int version_minor_ = 0;
+  SequenceHeader header_;
+  std::uint64_t header_end_ = 0, index_offset_ = 0;
+  ChunkRef index_chunk_;
+  std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, patches_;
+  std::unordered_map<std::uint32_t, FrameRecord> frames_;
+  std::vector<RecordPlace> records_;  // NODE, FACE, FRAM and PTCH chunks in stream order
+  std::size_t chunk_count_ = 0;
+};
+
+// Scans and validates the container and every frame record (a StreamScanner
+// over the whole stream). On failure returns false with an error naming the
+// chunk (type, number, offset).
 bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error);
 
 bool read_node(const ChunkRef& chunk, Node& node, std::string& error);

@@ -1,0 +1,29 @@
+// The C API's pictures: reference-counted, each holding either the decoded
+// image itself (the library's buffers) or a buffer from the caller's
+// allocator (MmdecPicAllocator), released when the last reference goes,
+// which may be after the context is closed.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "frame_schedule.h"
+#include "mm/image.h"
+#include "mmdec/mmdec.h"
+
+namespace mm::dec::api {
+
+// The part of MmdecPicture that programs built against version 0.1.0 have:
+// what the functions of that version may write.
+inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, timestamp);
+
+// Hands `image` out as `out` (every field written). Returns 0 or a negative
+// error code; a broken allocator contract also gets a message in `error`.
+int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
+                 const PacketProps& props, MmdecPicture& out, std::string& error);
+int add_reference(MmdecPicture& dst, const MmdecPicture& src);
+// Drops p's reference and clears the fields up to `ref`.
+void drop_reference(MmdecPicture& p);
+
+}  // namespace mm::dec::api
