@@ -8,20 +8,10 @@
 
 #include "mm/bitstream/stream.h"
 #include "mm/enc/face_encoder.h"
+#include "node_camera.h"
 
 namespace mm::enc {
 namespace {
-
-bs::NodeCamera node_camera(const Camera& c) {
-  bs::NodeCamera n;
-  n.fx = c.k.fx;
-  n.fy = c.k.fy;
-  n.cx = c.k.cx;
-  n.cy = c.k.cy;
-  for (int r = 0; r < 3; ++r)
-    for (int col = 0; col < 4; ++col) n.cam_to_world[std::size_t(r * 4 + col)] = c.cam_to_world[col][r];
-  return n;
-}
 
 // Node positions along one side: 0, step, 2 step, ..., and the last.
 std::vector<int> node_positions(int count, int step) {

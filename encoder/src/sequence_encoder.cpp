@@ -9,24 +9,10 @@
 #include "keyframe_decoder.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/stream.h"
+#include "node_camera.h"
 #include "synthesize.h"
 
 namespace mm::enc {
-namespace {
-
-bs::NodeCamera node_camera(const Camera& c) {
-  bs::NodeCamera n;
-  n.fx = c.k.fx;
-  n.fy = c.k.fy;
-  n.cx = c.k.cx;
-  n.cy = c.k.cy;
-  for (int r = 0; r < 3; ++r)
-    for (int col = 0; col < 4; ++col) n.cam_to_world[std::size_t(r * 4 + col)] = c.cam_to_world[col][r];
-  return n;
-}
-
-}  // namespace
-
 std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint) {
   if (keyint < 1) throw std::invalid_argument("keyint must be at least 1");
   std::vector<std::size_t> keys;
