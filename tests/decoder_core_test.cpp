@@ -2,6 +2,9 @@
 // worked out on paper (spec.md section 5).
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include "hole_fill_reference.h"
 #include "mm/bitstream/fixed_point.h"
 #include "synthesize.h"
 
@@ -188,6 +191,44 @@ TEST(HoleFill, CrackClosesWithTheSurfaceAroundIt) {
   std::vector<std::uint16_t> labels = {5000, 0, 5100};
   mm::dec::fill_holes(img, coverage, labels);
   EXPECT_EQ(img.at(1, 0)[2], 151);  // (100 + 201 + 1) / 2
+}
+
+// The decoder's fill visits only the holes; it must give the bytes of the
+// spec's whole-frame formulation on every kind of hole: scattered pixels,
+// cracks, wide disocclusions, whole rows and columns (two passes), edges.
+TEST(HoleFill, EqualsTheSpecFormulationOnRandomHoles) {
+  std::mt19937 rng(12345);
+  int two_pass_cases = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int w = 1 + int(rng() % 40), h = 1 + int(rng() % 30);
+    const std::size_t n = std::size_t(w) * std::size_t(h);
+    mm::RgbImage img(w, h);
+    for (auto& v : img.pixels) v = std::uint8_t(rng());
+    std::vector<std::uint8_t> coverage(n, 1);
+    std::vector<std::uint16_t> labels(n);
+    for (auto& l : labels) l = std::uint16_t(rng() % 4 == 0 ? rng() : 1000 + rng() % 200);
+    const int density = int(rng() % 100);
+    for (std::size_t i = 0; i < n; ++i)
+      if (int(rng() % 100) < density) coverage[i] = 0;
+    // Uncovered rectangles, sometimes a whole row or column band.
+    for (int r = int(rng() % 4); r > 0; --r) {
+      const int x0 = int(rng() % unsigned(w)), y0 = int(rng() % unsigned(h));
+      const int x1 = rng() % 3 == 0 ? w : x0 + 1 + int(rng() % unsigned(w - x0));
+      const int y1 = rng() % 3 == 0 ? h : y0 + 1 + int(rng() % unsigned(h - y0));
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) coverage[std::size_t(y) * std::size_t(w) + std::size_t(x)] = 0;
+    }
+    mm::RgbImage ref_img = img;
+    std::vector<std::uint8_t> ref_coverage = coverage;
+    std::vector<std::uint16_t> ref_labels = labels;
+    mm::test::fill_holes_reference(ref_img, ref_coverage, ref_labels);
+    const auto stats = mm::dec::fill_holes(img, coverage, labels);
+    two_pass_cases += stats.rounds == 2;
+    ASSERT_EQ(img.pixels, ref_img.pixels) << "trial " << trial << ", " << w << "x" << h;
+    ASSERT_EQ(coverage, ref_coverage) << "trial " << trial;
+    ASSERT_EQ(labels, ref_labels) << "trial " << trial;
+  }
+  EXPECT_GT(two_pass_cases, 10) << "the trials must reach the second pass";
 }
 
 TEST(Synthesis, BilinearAtWholePixelOffsetsEqualsNearest) {

@@ -1,6 +1,6 @@
 #include "hole_fill.h"
 
-#include <algorithm>
+#include <cstring>
 
 #include "canvas.h"
 
@@ -11,28 +11,121 @@ constexpr std::int32_t kNone = -1;
 // Gaps up to 2 px between two pixels of one surface are cracks, not holes.
 constexpr std::uint32_t kCrackSpan = 3;
 
-// For every pixel of a line (stride apart), the index of the nearest covered
-// pixel before it and after it along the line, or kNone.
-void nearest_along(const std::uint8_t* coverage, std::size_t start, std::size_t stride, int length,
-                   std::int32_t* before, std::int32_t* after) {
-  std::int32_t last = kNone;
-  for (int k = 0; k < length; ++k) {
-    const std::size_t i = start + std::size_t(k) * stride;
-    before[k] = last;
-    if (coverage[i]) last = std::int32_t(i);
-  }
-  last = kNone;
-  for (int k = length - 1; k >= 0; --k) {
-    const std::size_t i = start + std::size_t(k) * stride;
-    after[k] = last;
-    if (coverage[i]) last = std::int32_t(i);
+// Appends every uncovered pixel, in raster order. Holes are rare, so runs of
+// eight covered pixels are skipped a word at a time.
+void collect_holes(const std::vector<std::uint8_t>& coverage, std::vector<FillHole>& holes) {
+  holes.clear();
+  const std::uint8_t* c = coverage.data();
+  const std::size_t n = coverage.size();
+  std::size_t i = 0;
+  while (i < n) {
+    if (i + 8 <= n) {
+      std::uint64_t v;
+      std::memcpy(&v, c + i, 8);
+      const bool has_zero = ((v - 0x0101010101010101ull) & ~v & 0x8080808080808080ull) != 0;
+      if (!has_zero) {
+        i += 8;
+        continue;
+      }
+    }
+    if (!c[i]) holes.push_back(FillHole{std::uint32_t(i), {kNone, kNone, kNone, kNone}, {0, 0, 0}, 0, 0});
+    ++i;
   }
 }
 
-struct Candidate {
-  std::int32_t index = kNone;
-  std::uint32_t distance = 0;
-};
+// The nearest covered pixel in each direction, from the holes alone: in
+// raster order the pixel before a hole (or above it) is either covered, and
+// is the candidate, or a hole seen earlier, whose candidate is shared. The
+// same backwards gives right and down. Each column remembers the last hole's
+// candidate, which is read only when the pixel next to it was that hole.
+void find_candidates(const std::vector<std::uint8_t>& coverage, int width, int height,
+                     std::vector<FillHole>& holes, FillScratch& scratch) {
+  const std::uint32_t w = std::uint32_t(width), n = std::uint32_t(width) * std::uint32_t(height);
+  scratch.up_in_column.resize(w);
+  scratch.down_in_column.resize(w);
+  std::int32_t* up = scratch.up_in_column.data();
+  std::int32_t* down = scratch.down_in_column.data();
+  std::int32_t left = kNone;
+  for (FillHole& hole : holes) {
+    const std::uint32_t i = hole.index, x = i % w;
+    if (x > 0)
+      left = coverage[i - 1] ? std::int32_t(i - 1) : left;
+    else
+      left = kNone;
+    hole.candidate[0] = left;
+    if (i >= w)
+      up[x] = coverage[i - w] ? std::int32_t(i - w) : up[x];
+    else
+      up[x] = kNone;
+    hole.candidate[2] = up[x];
+  }
+  std::int32_t right = kNone;
+  for (std::size_t k = holes.size(); k-- > 0;) {
+    FillHole& hole = holes[k];
+    const std::uint32_t i = hole.index, x = i % w;
+    if (x + 1 < w)
+      right = coverage[i + 1] ? std::int32_t(i + 1) : right;
+    else
+      right = kNone;
+    hole.candidate[1] = right;
+    if (i + w < n)
+      down[x] = coverage[i + w] ? std::int32_t(i + w) : down[x];
+    else
+      down[x] = kNone;
+    hole.candidate[3] = down[x];
+  }
+}
+
+// Decides one hole from its candidates (spec.md 5.4, step 2).
+void decide(FillHole& hole, const RgbImage& image, const std::vector<std::uint16_t>& labels) {
+  const std::uint32_t w = std::uint32_t(image.width);
+  const std::uint32_t x = hole.index % w, y = hole.index / w;
+  const std::int32_t* c = hole.candidate;
+  std::uint32_t distance[4] = {0, 0, 0, 0};
+  if (c[0] != kNone) distance[0] = x - std::uint32_t(c[0]) % w;
+  if (c[1] != kNone) distance[1] = std::uint32_t(c[1]) % w - x;
+  if (c[2] != kNone) distance[2] = y - std::uint32_t(c[2]) / w;
+  if (c[3] != kNone) distance[3] = std::uint32_t(c[3]) / w - y;
+  auto label = [&](int k) { return labels[std::size_t(c[k])]; };
+  // A crack: covered pixels of one surface close on both sides, along the
+  // row or the column. It closes with that surface, even when the other
+  // direction would reach a farther one.
+  bool use[4] = {false, false, false, false};
+  std::uint16_t farthest = 0xFFFF;
+  for (int pair = 0; pair < 2; ++pair) {
+    const int p = 2 * pair, q = p + 1;
+    if (c[p] == kNone || c[q] == kNone || distance[p] + distance[q] > kCrackSpan) continue;
+    const std::uint16_t lp = label(p), lq = label(q);
+    if (!same_surface(lp, lq)) continue;
+    const std::uint16_t far = lp < lq ? lp : lq;
+    if (far < farthest) farthest = far;
+    use[p] = use[q] = true;
+  }
+  const bool crack = use[0] || use[2];
+  if (use[0] && use[2]) {
+    // Two cracks crossing: keep the pair(s) on the farther surface.
+    for (int k = 0; k < 4; ++k) use[k] = same_surface(label(k), farthest);
+  }
+  if (!crack) {
+    // A disocclusion: only the farthest surface in sight may fill it.
+    for (int k = 0; k < 4; ++k)
+      if (c[k] != kNone && label(k) < farthest) farthest = label(k);
+    for (int k = 0; k < 4; ++k) use[k] = c[k] != kNone && same_surface(label(k), farthest);
+  }
+  if (!(use[0] || use[1] || use[2] || use[3])) return;
+  std::uint32_t sum[3] = {0, 0, 0}, total = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (!use[k]) continue;
+    // Inverse distance: the nearer side of a surface counts more.
+    const std::uint32_t weight = 65536u / distance[k];
+    const std::uint8_t* px = &image.pixels[std::size_t(c[k]) * 3];
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += weight * px[ch];
+    total += weight;
+  }
+  for (int ch = 0; ch < 3; ++ch) hole.rgb[ch] = std::uint8_t((sum[ch] + total / 2) / total);
+  hole.label = farthest;
+  hole.filled = 1;
+}
 
 }  // namespace
 
@@ -45,100 +138,29 @@ FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage,
 FillStats fill_holes(RgbImage& image, std::vector<std::uint8_t>& coverage, std::vector<std::uint16_t>& labels,
                      FillScratch& scratch) {
   FillStats stats;
-  const int w = image.width, h = image.height;
-  const std::size_t n = coverage.size();
-  for (std::size_t i = 0; i < n; ++i) stats.holes += coverage[i] == 0;
-  if (stats.holes == 0 || stats.holes == n) return stats;  // nothing to do, or nothing to fill from
-
-  // left/right per pixel from the rows, up/down from the columns.
-  // resize() keeps capacity; every entry is written before it is read.
-  for (auto* v : {&scratch.left, &scratch.right, &scratch.up, &scratch.down}) v->resize(n);
-  scratch.filled_now.resize(n);
-  scratch.rgb_now.resize(n * 3);
-  std::vector<std::int32_t>& left = scratch.left;
-  std::vector<std::int32_t>& right = scratch.right;
-  std::vector<std::int32_t>& up = scratch.up;
-  std::vector<std::int32_t>& down = scratch.down;
-  std::vector<std::uint8_t>& filled_now = scratch.filled_now;
-  std::vector<std::uint8_t>& rgb_now = scratch.rgb_now;
-  std::size_t remaining = stats.holes;
-  while (remaining > 0) {
+  std::vector<FillHole>& holes = scratch.holes;
+  collect_holes(coverage, holes);
+  stats.holes = holes.size();
+  if (holes.empty() || holes.size() == coverage.size())
+    return stats;  // nothing to do, or nothing to fill from
+  while (!holes.empty()) {
     ++stats.rounds;
-    for (int y = 0; y < h; ++y) {
-      const std::size_t row = std::size_t(y) * std::size_t(w);
-      nearest_along(coverage.data(), row, 1, w, &left[row], &right[row]);
+    // Every hole of this pass is decided from the coverage before it, then
+    // committed together, so the result does not depend on the order.
+    find_candidates(coverage, image.width, image.height, holes, scratch);
+    for (FillHole& hole : holes) decide(hole, image, labels);
+    std::size_t kept = 0;
+    for (const FillHole& hole : holes) {
+      if (!hole.filled) {
+        holes[kept++] = hole;  // in raster order still, for the next pass
+        continue;
+      }
+      coverage[hole.index] = 1;
+      labels[hole.index] = hole.label;
+      std::memcpy(&image.pixels[std::size_t(hole.index) * 3], hole.rgb, 3);
     }
-    // Columns swept a row at a time, so memory is read in order: the nearest
-    // covered pixel above a pixel is the one above it, or the one above that.
-    for (std::size_t x = 0; x < std::size_t(w); ++x) up[x] = kNone;
-    for (std::size_t i = std::size_t(w); i < n; ++i)
-      up[i] = coverage[i - std::size_t(w)] ? std::int32_t(i - std::size_t(w)) : up[i - std::size_t(w)];
-    for (std::size_t x = n - std::size_t(w); x < n; ++x) down[x] = kNone;
-    for (std::size_t i = n - std::size_t(w); i-- > 0;)
-      down[i] = coverage[i + std::size_t(w)] ? std::int32_t(i + std::size_t(w)) : down[i + std::size_t(w)];
-    // Every hole of this pass is computed from the coverage before it, then
-    // committed together, so the result does not depend on scan order.
-    std::size_t progress = 0;
-    std::fill(filled_now.begin(), filled_now.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (coverage[i]) continue;
-      const int x = int(i % std::size_t(w)), y = int(i / std::size_t(w));
-      Candidate c[4];
-      if (left[i] != kNone) c[0] = {left[i], std::uint32_t(x - int(std::size_t(left[i]) % std::size_t(w)))};
-      if (right[i] != kNone)
-        c[1] = {right[i], std::uint32_t(int(std::size_t(right[i]) % std::size_t(w)) - x)};
-      if (up[i] != kNone) c[2] = {up[i], std::uint32_t(y - int(std::size_t(up[i]) / std::size_t(w)))};
-      if (down[i] != kNone) c[3] = {down[i], std::uint32_t(int(std::size_t(down[i]) / std::size_t(w)) - y)};
-      // A crack: covered pixels of one surface close on both sides, along
-      // the row or the column. It closes with that surface, even when the
-      // other direction would reach a farther one.
-      bool use[4] = {false, false, false, false};
-      std::uint16_t farthest = 0xFFFF;
-      for (int pair = 0; pair < 2; ++pair) {
-        const Candidate &p = c[2 * pair], &q = c[2 * pair + 1];
-        if (p.index == kNone || q.index == kNone || p.distance + q.distance > kCrackSpan) continue;
-        const std::uint16_t lp = labels[std::size_t(p.index)], lq = labels[std::size_t(q.index)];
-        if (!same_surface(lp, lq)) continue;
-        const std::uint16_t far = lp < lq ? lp : lq;
-        if (far < farthest) farthest = far;
-        use[2 * pair] = use[2 * pair + 1] = true;
-      }
-      bool crack = use[0] || use[2];
-      if (crack && use[0] && use[2]) {
-        // Two cracks crossing: keep the pair(s) on the farther surface.
-        for (int k = 0; k < 4; ++k) use[k] = same_surface(labels[std::size_t(c[k].index)], farthest);
-      }
-      if (!crack) {
-        // A disocclusion: only the farthest surface in sight may fill it.
-        for (const Candidate& k : c)
-          if (k.index != kNone && labels[std::size_t(k.index)] < farthest)
-            farthest = labels[std::size_t(k.index)];
-        for (int k = 0; k < 4; ++k)
-          use[k] = c[k].index != kNone && same_surface(labels[std::size_t(c[k].index)], farthest);
-      }
-      if (!(use[0] || use[1] || use[2] || use[3])) continue;
-      std::uint32_t sum[3] = {0, 0, 0}, total = 0;
-      for (int k = 0; k < 4; ++k) {
-        if (!use[k]) continue;
-        // Inverse distance: the nearer side of a surface counts more.
-        const std::uint32_t weight = 65536u / c[k].distance;
-        for (int ch = 0; ch < 3; ++ch)
-          sum[ch] += weight * image.pixels[std::size_t(c[k].index) * 3 + std::size_t(ch)];
-        total += weight;
-      }
-      for (int ch = 0; ch < 3; ++ch)
-        rgb_now[i * 3 + std::size_t(ch)] = std::uint8_t((sum[ch] + total / 2) / total);
-      filled_now[i] = 1;
-      labels[i] = farthest;
-      ++progress;
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!filled_now[i]) continue;
-      coverage[i] = 1;
-      for (int ch = 0; ch < 3; ++ch) image.pixels[i * 3 + std::size_t(ch)] = rgb_now[i * 3 + std::size_t(ch)];
-    }
-    remaining -= progress;
-    if (progress == 0) break;  // cannot happen while something is covered; kept as a guard
+    if (kept == holes.size()) break;  // cannot happen while something is covered; kept as a guard
+    holes.resize(kept);
   }
   return stats;
 }

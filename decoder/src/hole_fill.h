@@ -20,11 +20,21 @@ struct FillStats {
   std::size_t rounds = 0;  // passes made; 0 when there was nothing to fill
 };
 
+// One hole of a pass: its pixel, its four candidates and what it becomes.
+struct FillHole {
+  std::uint32_t index;
+  std::int32_t candidate[4];  // left, right, up, down: a pixel index, or -1
+  std::uint8_t rgb[3];
+  std::uint8_t filled;
+  std::uint16_t label;
+};
+
 // Working memory of the fill, kept between frames so a decoder in steady
-// state does not allocate per frame.
+// state does not allocate per frame. Its size follows the holes, not the
+// frame (plus two rows).
 struct FillScratch {
-  std::vector<std::int32_t> left, right, up, down;
-  std::vector<std::uint8_t> filled_now, rgb_now;
+  std::vector<FillHole> holes;
+  std::vector<std::int32_t> up_in_column, down_in_column;
 };
 
 // `coverage` and `labels` (one per pixel) are updated as pixels are filled.
