@@ -20,9 +20,9 @@ target_link_libraries(mmscene PRIVATE mm_scene_writer CLI11::CLI11)
 mm_project_warnings(mmscene)
 
 add_library(mm_cli_common STATIC common/downsample.cpp common/md5.cpp common/motion_blur.cpp
-  common/y4m_writer.cpp)
+  common/motion_extent.cpp common/y4m_writer.cpp)
 target_include_directories(mm_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder)
+target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder mm_bitstream)
 mm_project_warnings(mm_cli_common)
 
 add_executable(mmenc mmenc.cpp)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -95,14 +96,42 @@ int main(int argc, char** argv) {
                  "renders K times the size, unfiltered); applies to -o, --y4m, --psnr")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  int motion_blur = 1;
-  app.add_option("--motion-blur", motion_blur,
-                 "Integrate each frame over its exposure from N views spaced evenly across it (paper 4.2; "
-                 "a box filter in time); applies to -o, --y4m, --psnr")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 256));
+  std::string motion_blur_text = "1";
+  app.add_option("--motion-blur", motion_blur_text,
+                 "N, auto or auto:STEP. Integrate each frame over its exposure from N views spaced evenly "
+                 "across it (paper 4.2; a box filter in time); applies to -o, --y4m, --psnr. auto picks N "
+                 "per frame from the largest block offset: N = ceil(D / STEP) in [1, 64], D the longest "
+                 "path in pixels any block travels during the frame's exposure, STEP 1 px unless given "
+                 "(so sub-frames are at most STEP apart anywhere; a still camera gets N = 1)")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
   CLI11_PARSE(app, argc, argv);
+  int motion_blur = 1;  // fixed N; 0: adaptive
+  mm::cli::AdaptiveBlur blur_rule;
+  {
+    const std::string& m = motion_blur_text;
+    char* end = nullptr;
+    if (m == "auto" || m.rfind("auto:", 0) == 0) {
+      motion_blur = 0;
+      if (m.size() > 4) {
+        blur_rule.step_px = std::strtod(m.c_str() + 5, &end);
+        if (end == m.c_str() + 5 || *end || !(blur_rule.step_px >= 0.05 && blur_rule.step_px <= 1000)) {
+          std::fprintf(stderr, "mmdec: --motion-blur %s: STEP must be a number of pixels in [0.05, 1000]\n",
+                       m.c_str());
+          return 2;
+        }
+      }
+    } else {
+      const long n = std::strtol(m.c_str(), &end, 10);
+      if (m.empty() || *end || n < 1 || n > 256) {
+        std::fprintf(stderr, "mmdec: --motion-blur %s: expected N in [1, 256], auto or auto:STEP\n",
+                     m.c_str());
+        return 2;
+      }
+      motion_blur = int(n);
+    }
+  }
+  const bool blurring = motion_blur != 1;
 
   std::vector<std::uint8_t> bytes;
   try {
@@ -124,7 +153,7 @@ int main(int argc, char** argv) {
   MmdecStreamInfo info;
   mmdec_get_info(ctx, &info);
   int status = 0;
-  if ((downsample > 1 || motion_blur > 1) && (md5 || !verify_path.empty())) {
+  if ((downsample > 1 || blurring) && (md5 || !verify_path.empty())) {
     std::fprintf(
         stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample and --motion-blur\n");
     mmdec_close(&ctx);
@@ -179,6 +208,18 @@ int main(int argc, char** argv) {
     }
     std::tie(first, last) = *range;
   }
+
+  mm::cli::MotionExtent motion;
+  if (motion_blur == 0) {
+    std::string error;
+    if (!motion.open(bytes.data(), bytes.size(), error)) {
+      std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(), error.c_str());
+      mmdec_close(&ctx);
+      return 1;
+    }
+  }
+  std::size_t blur_views = 0, blur_frames = 0;
+  int blur_min = 0, blur_max = 0;
 
   Md5Expectation expected;
   if (!verify_path.empty()) {
@@ -245,9 +286,20 @@ int main(int argc, char** argv) {
       break;
     }
     mm::RgbImage blurred;
-    if (motion_blur > 1) {
+    int sub_frames = motion_blur;
+    double largest_offset = 0;
+    if (motion_blur == 0) {
+      sub_frames = mm::cli::adaptive_sub_frames(ctx, info, motion, i, blur_rule, &largest_offset);
+      blur_min = blur_frames ? std::min(blur_min, sub_frames) : sub_frames;
+      blur_max = std::max(blur_max, sub_frames);
+    }
+    if (blurring) {
+      blur_views += std::size_t(sub_frames);
+      ++blur_frames;
+    }
+    if (sub_frames > 1) {
       std::string why;
-      if (!mm::cli::motion_blurred_frame(ctx, info, i, motion_blur, blurred, why)) {
+      if (!mm::cli::motion_blurred_frame(ctx, info, i, sub_frames, blurred, why)) {
         std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", input.c_str(), i, why.c_str());
         mmdec_picture_unref(&pic);
         status = 1;
@@ -257,7 +309,7 @@ int main(int argc, char** argv) {
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     const bool key = fi.kind == MMDEC_FRAME_NODE;
     auto frame_image = [&] {
-      return mm::cli::box_downsample(motion_blur > 1 ? blurred : to_image(pic), downsample);
+      return mm::cli::box_downsample(sub_frames > 1 ? blurred : to_image(pic), downsample);
     };
     (key ? ms_keys : ms_between) += ms;
     ++(key ? n_keys : n_between);
@@ -296,6 +348,8 @@ int main(int argc, char** argv) {
                              {"psnr_g", p.g},
                              {"psnr_b", p.b},
                              {"decode_ms", ms}});
+        if (blurring) per_frame.back()["motion_blur_n"] = sub_frames;
+        if (motion_blur == 0) per_frame.back()["largest_offset_px"] = largest_offset;
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mmdec: %s\n", e.what());
@@ -339,6 +393,10 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (status == 0 && !quiet && blurring && blur_frames)
+    std::fprintf(report, "mmdec: motion blur: %zu views for %zu frames (N %d..%d per frame, mean %.2f)\n",
+                 blur_views, blur_frames, motion_blur ? motion_blur : blur_min,
+                 motion_blur ? motion_blur : blur_max, double(blur_views) / double(blur_frames));
   if (status == 0 && !quiet)
     std::fprintf(report, "mmdec: decoded %zu keyframes (%.2f ms each) and %zu in-betweens (%.2f ms each)\n",
                  n_keys, n_keys ? ms_keys / double(n_keys) : 0.0, n_between,

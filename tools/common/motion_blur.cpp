@@ -34,7 +34,45 @@ Instant instant_at(MmdecContext* ctx, const MmdecStreamInfo& info, double p) {
   return {false, f < 0.5 ? j : j + 1, 0, 0};
 }
 
+// The face that spans frames j .. j + 1 and its t at both ends; false when
+// none does (two node frames in a row, or past the stream's ends).
+bool face_between(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t j, std::uint32_t& face,
+                  std::uint32_t& ta, std::uint32_t& tb) {
+  if (j + 1 >= info.frame_count) return false;
+  MmdecFrameInfo a, b;
+  mmdec_get_frame_info(ctx, j, &a);
+  mmdec_get_frame_info(ctx, j + 1, &b);
+  if (a.kind == MMDEC_FRAME_FACE && b.kind == MMDEC_FRAME_FACE && a.ref_id == b.ref_id) {
+    face = a.ref_id, ta = a.t, tb = b.t;
+    return true;
+  }
+  if (a.kind == MMDEC_FRAME_NODE && b.kind == MMDEC_FRAME_FACE) {
+    face = b.ref_id, ta = 0, tb = b.t;
+    return true;
+  }
+  if (a.kind == MMDEC_FRAME_FACE && b.kind == MMDEC_FRAME_NODE) {
+    face = a.ref_id, ta = a.t, tb = kTOne;
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, MotionExtent& motion,
+                        std::uint32_t frame, const AdaptiveBlur& rule, double* largest) {
+  double d = 0;
+  std::uint32_t face = 0, ta = 0, tb = 0;
+  // The first half of the exposure lies between frames frame - 1 and frame,
+  // the second between frame and frame + 1; each is half of that span in t.
+  if (frame > 0 && face_between(ctx, info, frame - 1, face, ta, tb))
+    d += motion.largest_path(face, std::uint32_t(std::lround((double(ta) + tb) / 2)), tb);
+  if (face_between(ctx, info, frame, face, ta, tb))
+    d += motion.largest_path(face, ta, std::uint32_t(std::lround((double(ta) + tb) / 2)));
+  if (largest) *largest = d;
+  const double n = std::ceil(d / std::max(rule.step_px, 1e-3) - 1e-9);
+  return int(std::clamp(n, 1.0, double(std::max(1, rule.max_n))));
+}
 
 bool motion_blurred_frame(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t frame, int n,
                           RgbImage& out, std::string& error) {

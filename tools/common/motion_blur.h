@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "common/motion_extent.h"
 #include "mm/image.h"
 #include "mmdec/mmdec.h"
 
@@ -17,5 +18,19 @@ namespace mm::cli {
 // nearer one. False with `error` set if a view cannot be made.
 bool motion_blurred_frame(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t frame, int n,
                           RgbImage& out, std::string& error);
+
+// Adaptive N (paper 4.2: the sampling rate follows the largest offset of the
+// morph map). The rule: D = the largest distance, in pixels, that any block
+// travels during frame `frame`'s exposure [frame - 1/2, frame + 1/2] (each
+// half measured in the face that spans it, as motion_blurred_frame samples
+// it); N = ceil(D / step_px) clamped to [1, max_n], so that consecutive
+// sub-frames are at most step_px apart anywhere in the picture. A still
+// camera gives D = 0, N = 1. `largest`, if given, receives D.
+struct AdaptiveBlur {
+  double step_px = 1.0;
+  int max_n = 64;
+};
+int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, MotionExtent& motion,
+                        std::uint32_t frame, const AdaptiveBlur& rule, double* largest = nullptr);
 
 }  // namespace mm::cli
