@@ -45,6 +45,7 @@ endif()
 add_subdirectory(bench)
 if(MM_BUILD_TOOLS)
   add_subdirectory(conformance)
+  add_subdirectory(examples)
 endif()
 
 if(MM_BUILD_TESTS)
