@@ -41,6 +41,9 @@ set_tests_properties(antialias_after_morphing PROPERTIES LABELS "cli" TIMEOUT 30
 add_test(NAME motion_blur COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/motion_blur_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/motion_blur_work)
 set_tests_properties(motion_blur PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
+add_test(NAME soft_shadows COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soft_shadows_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/soft_shadows_work)
+set_tests_properties(soft_shadows PROPERTIES LABELS "example" TIMEOUT 120)
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
