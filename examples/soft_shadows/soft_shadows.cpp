@@ -237,6 +237,16 @@ void write_shadow_png(const Options& o, const Receivers& r, const std::vector<fl
     for (int ch = 0; ch < 3; ++ch)
       img.pixels[3 * i + ch] = std::uint8_t(std::lround(img.pixels[3 * i + ch] * (0.3 + 0.7 * lit[i])));
   mm::io::write_png(std::filesystem::path(o.out_dir) / name, img);
+  // The shadow factor alone (white: lit by the whole light), blue where
+  // some light position does not see the receiver (not compared).
+  mm::RgbImage factor(r.width, r.height);
+  for (std::size_t i = 0; i < lit.size(); ++i) {
+    const auto g = std::uint8_t(std::lround(255 * lit[i]));
+    factor.pixels[3 * i] = r.inside[i] ? g : 40;
+    factor.pixels[3 * i + 1] = r.inside[i] ? g : 40;
+    factor.pixels[3 * i + 2] = r.inside[i] ? g : 120;
+  }
+  mm::io::write_png(std::filesystem::path(o.out_dir) / (std::string("factor_") + name), factor);
 }
 
 }  // namespace
