@@ -124,12 +124,60 @@ TEST(StreamingLimits, AnAllocatorFailureLeavesTheFrameNext) {
   mmdec_picture_unref(&p);
   EXPECT_EQ(mmdec_get_picture(c, &p), MMDEC_ERR(ENOMEM));
   EXPECT_EQ(p.data, nullptr);
+  EXPECT_STREQ(mmdec_last_error(c),
+               "out of memory allocating a 96x64 picture (the picture allocator returned ENOMEM)");
   ASSERT_EQ(mmdec_get_picture(c, &p), 0);
   EXPECT_EQ(p.frame_index, 1u);
   mmdec_picture_unref(&p);
   mmdec_close(&c);
   EXPECT_EQ(a.allocs, 3);
   EXPECT_EQ(a.releases, 2);
+}
+
+// mmdec_decode_frame and mmdec_synthesize report the allocator's failure
+// too, and the context goes on decoding; an error code other than ENOMEM
+// is passed on with its own message.
+TEST(StreamingLimits, AnAllocatorFailureInDecodeFrameAndSynthesizeHasAMessage) {
+  const Bytes& b = museum_stream();
+  CountingAllocator a;
+  a.fail_at = 0;
+  const MmdecSettings s = a.settings();
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open(&c, b.data(), b.size(), &s), 0);
+  MmdecPicture p;
+  EXPECT_EQ(mmdec_decode_frame(c, 3, &p), MMDEC_ERR(ENOMEM));
+  EXPECT_EQ(p.data, nullptr);
+  EXPECT_STREQ(mmdec_last_error(c),
+               "out of memory allocating a 96x64 picture (the picture allocator returned ENOMEM)");
+  ASSERT_EQ(mmdec_decode_frame(c, 3, &p), 0);
+  EXPECT_EQ(p.frame_index, 3u);
+  mmdec_picture_unref(&p);
+  a.fail_at = 2;
+  EXPECT_EQ(mmdec_synthesize(c, 0, 32768, &p), MMDEC_ERR(ENOMEM));
+  EXPECT_STREQ(mmdec_last_error(c),
+               "out of memory allocating a 96x64 picture (the picture allocator returned ENOMEM)");
+  mmdec_close(&c);
+  EXPECT_EQ(a.allocs, 3);
+  EXPECT_EQ(a.releases, 1);
+  EXPECT_TRUE(a.live.empty());
+}
+
+TEST(StreamingLimits, AnAllocatorErrorOtherThanEnomemIsReturnedWithAMessage) {
+  const Bytes& b = museum_stream();
+  struct Refusing {
+    static int alloc(MmdecPicture*, void*) { return MMDEC_ERR(EINVAL); }
+    static void release(MmdecPicture*, void*) { ADD_FAILURE() << "nothing was allocated"; }
+  };
+  MmdecSettings s = mm::testing::default_settings();
+  s.allocator = {nullptr, Refusing::alloc, Refusing::release};
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open_stream(&c, &s), 0);
+  ASSERT_EQ(mmdec_send_data(c, b.data(), b.size(), nullptr), 0);
+  MmdecPicture p;
+  EXPECT_EQ(mmdec_get_picture(c, &p), MMDEC_ERR(EINVAL));
+  EXPECT_EQ(std::string(mmdec_last_error(c)), "the picture allocator failed for a 96x64 picture (returned " +
+                                                  std::to_string(MMDEC_ERR(EINVAL)) + ")");
+  mmdec_close(&c);
 }
 
 TEST(StreamingLimits, ABufferThatBreaksTheContractIsReleasedAndRefused) {

@@ -71,7 +71,7 @@ int mmdec_open(MmdecContext** out, const uint8_t* data, size_t size, const Mmdec
   MmdecContext* c = mm::dec::api::new_context(*s, code);
   if (!c) return code;
   *out = c;
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_open", [&] {
     std::string why;
     if (!c->session.open_whole(data, size, why)) {
       c->fail(std::move(why));
@@ -116,7 +116,7 @@ int mmdec_get_frame_info(const MmdecContext* c, uint32_t frame_index, MmdecFrame
 int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, mm::dec::api::kPictureV1Size);
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_decode_frame", [&] {
     mm::RgbImage img;
     std::string why;
     const int rc = mm::dec::api::status_code(c, c->session.decode_frame(frame_index, img, why), why);
@@ -127,7 +127,7 @@ int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out)
 int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, mm::dec::api::kPictureV1Size);
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_synthesize", [&] {
     mm::RgbImage img;
     std::string why;
     const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, img, why), why);

@@ -35,13 +35,33 @@ struct MmdecContext {
 
 namespace mm::dec::api {
 
-// Runs an entry point's body, turning exceptions into error codes.
+// The message of a std::bad_alloc: the entry point, and the frame size once
+// the sequence header is known ("out of memory in mmdec_decode_frame (1920x1080
+// frames)"). Building it may run out of memory too: then the bare "out of
+// memory", which fits the string's own buffer and so allocates nothing.
+inline void fail_out_of_memory(MmdecContext* c, const char* where) noexcept {
+  if (!c) return;
+  try {
+    std::string message = std::string("out of memory in ") + where;
+    const mm::bs::StreamScanner& records = c->session.records();
+    if (records.has_header())
+      message += " (" + std::to_string(records.header().width) + "x" +
+                 std::to_string(records.header().height) + " frames)";
+    c->fail(std::move(message));
+  } catch (...) {
+    c->last_error = "out of memory";
+    if (c->logger) c->logger(c->logger_cookie, MMDEC_LOG_ERROR, c->last_error.c_str());
+  }
+}
+
+// Runs the body of the entry point `where`, turning exceptions into error
+// codes.
 template <class F>
-int guarded(MmdecContext* c, F&& f) {
+int guarded(MmdecContext* c, const char* where, F&& f) {
   try {
     return f();
   } catch (const std::bad_alloc&) {
-    if (c) c->fail("out of memory");
+    fail_out_of_memory(c, where);
     return MMDEC_ERR(ENOMEM);
   } catch (const std::exception& e) {
     if (c) c->fail(e.what());
@@ -58,7 +78,7 @@ inline bool settings_valid(const MmdecSettings& s) {
 // its bad_alloc must not escape).
 inline MmdecContext* new_context(const MmdecSettings& s, int& code) {
   MmdecContext* c = nullptr;
-  code = guarded(nullptr, [&] {
+  code = guarded(nullptr, "mmdec_open", [&] {
     c = new MmdecContext(s);
     return 0;
   });

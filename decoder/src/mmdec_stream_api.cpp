@@ -26,7 +26,7 @@ int mmdec_open_stream(MmdecContext** out, const MmdecSettings* s) {
 
 int mmdec_send_data(MmdecContext* c, const uint8_t* data, size_t size, const MmdecDataProps* props) {
   if (!c || !c->opened || (!data && size)) return MMDEC_ERR(EINVAL);
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_send_data", [&] {
     std::string why;
     if (!data) return status_code(c, c->session.drain(why), why);
     mm::dec::PacketProps p;
@@ -38,7 +38,7 @@ int mmdec_send_data(MmdecContext* c, const uint8_t* data, size_t size, const Mmd
 int mmdec_get_picture(MmdecContext* c, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, sizeof *out);
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_get_picture", [&] {
     mm::RgbImage img;
     mm::dec::FrameSchedule::Entry which;
     std::string why;
@@ -63,7 +63,7 @@ int mmdec_flush(MmdecContext* c) {
 
 int mmdec_seek(MmdecContext* c, uint64_t offset) {
   if (!c || !c->opened) return MMDEC_ERR(EINVAL);
-  return guarded(c, [&] {
+  return guarded(c, "mmdec_seek", [&] {
     if (c->session.seek(offset)) return 0;
     c->fail(c->session.whole() ? "mmdec_seek: an mmdec_open context needs no seek (decode any frame)"
                                : "mmdec_seek: no SEQH yet, or offset " + std::to_string(offset) +

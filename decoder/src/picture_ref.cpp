@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <new>
+#include <string>
 
 namespace mm::dec::api {
 namespace {
@@ -18,6 +20,10 @@ struct PictureRef {
 
 bool aligned(std::uintptr_t v) {
   return v % MMDEC_PICTURE_ALIGNMENT == 0;
+}
+
+std::string size_text(const MmdecPicture& p) {
+  return std::to_string(p.width) + "x" + std::to_string(p.height);
 }
 
 }  // namespace
@@ -35,14 +41,24 @@ int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint
   const std::size_t row = std::size_t(image.width) * 3;
   // Allocated before the caller's buffer, so that running out of memory
   // cannot lose it.
-  auto ref = std::make_unique<PictureRef>();
+  std::unique_ptr<PictureRef> ref(new (std::nothrow) PictureRef);
+  if (!ref) {
+    error = "out of memory allocating a " + size_text(pic) + " picture";
+    return MMDEC_ERR(ENOMEM);
+  }
   if (!allocator.alloc_picture) {
     ref->image = std::move(image);
     pic.data = ref->image.pixels.data();
     pic.stride = std::ptrdiff_t(row);
   } else {
     const int rc = allocator.alloc_picture(&pic, allocator.cookie);
-    if (rc != 0) return rc < 0 ? rc : MMDEC_ERR(EINVAL);
+    if (rc != 0) {
+      error = rc == MMDEC_ERR(ENOMEM) ? "out of memory allocating a " + size_text(pic) +
+                                            " picture (the picture allocator returned ENOMEM)"
+                                      : "the picture allocator failed for a " + size_text(pic) +
+                                            " picture (returned " + std::to_string(rc) + ")";
+      return rc < 0 ? rc : MMDEC_ERR(EINVAL);
+    }
     if (!pic.data || pic.stride < std::ptrdiff_t(row) ||
         !aligned(reinterpret_cast<std::uintptr_t>(pic.data)) || !aligned(std::uintptr_t(pic.stride))) {
       allocator.release_picture(&pic, allocator.cookie);

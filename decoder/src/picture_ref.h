@@ -19,7 +19,8 @@ namespace mm::dec::api {
 inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, timestamp);
 
 // Hands `image` out as `out` (every field written). Returns 0 or a negative
-// error code; a broken allocator contract also gets a message in `error`.
+// error code with a message in `error` (out of memory, the allocator's
+// failure or its broken contract).
 int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
                  const PacketProps& props, MmdecPicture& out, std::string& error);
 int add_reference(MmdecPicture& dst, const MmdecPicture& src);
