@@ -4,6 +4,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 add_library(mm_bitstream STATIC
+  src/alpha_mask.cpp
   src/block_list.cpp
   src/concatenate.cpp
   src/crc32.cpp

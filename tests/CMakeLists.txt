@@ -34,6 +34,7 @@ target_include_directories(quadtree_rd_test PRIVATE ${PROJECT_SOURCE_DIR}/encode
 mm_add_test(worker_pool_test SOURCES worker_pool_test.cpp LIBS mm_decoder)
 mm_add_test(lattice_test SOURCES lattice_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
+mm_add_test(sprite_test SOURCES sprite_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/antialias_work)

@@ -31,17 +31,50 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// The picture as an mm::RgbImage (a copy: pictures may have a stride).
+std::size_t bytes_per_pixel(const MmdecPicture& p) {
+  return p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3;
+}
+
+// The picture as an mm::RgbImage (a copy: pictures may have a stride); a
+// sprite's (RGBA32) without its alpha: the sprite over black.
 mm::RgbImage to_image(const MmdecPicture& p) {
   mm::RgbImage img(int(p.width), int(p.height));
+  const std::size_t bpp = bytes_per_pixel(p);
   for (std::uint32_t y = 0; y < p.height; ++y)
-    std::copy_n(p.data + std::ptrdiff_t(y) * p.stride, std::size_t(p.width) * 3, img.at(0, int(y)));
+    for (std::uint32_t x = 0; x < p.width; ++x)
+      std::copy_n(p.data + std::ptrdiff_t(y) * p.stride + std::ptrdiff_t(x * bpp), 3, img.at(int(x), int(y)));
   return img;
 }
 
-// MD5 of the visible area: rows top to bottom, R, G, B per pixel (spec.md 5.5).
+// A sprite's alpha plane (width * height values); empty for RGB24 pictures.
+std::vector<std::uint8_t> alpha_of(const MmdecPicture& p) {
+  std::vector<std::uint8_t> alpha;
+  if (p.format != MMDEC_PIXEL_RGBA32) return alpha;
+  alpha.reserve(std::size_t(p.width) * p.height);
+  for (std::uint32_t y = 0; y < p.height; ++y)
+    for (std::uint32_t x = 0; x < p.width; ++x)
+      alpha.push_back(p.data[std::ptrdiff_t(y) * p.stride + 4 * x + 3]);
+  return alpha;
+}
+
+// -o: `rgb` (what is shown of the picture `p`) as a PNG; a sprite's with its
+// alpha, or composited over `background` (alpha 255: the sprite, 0: the
+// background) when one is given.
+void write_shown_png(const fs::path& path, const mm::RgbImage& rgb, const MmdecPicture& p,
+                     const mm::RgbImage* background) {
+  const std::vector<std::uint8_t> alpha = alpha_of(p);
+  if (alpha.size() != rgb.pixels.size() / 3) return mm::io::write_png(path, rgb);  // filtered: no alpha
+  if (!background) return mm::io::write_png(path, rgb, alpha);
+  mm::RgbImage out = *background;
+  for (std::size_t i = 0; i < alpha.size(); ++i)
+    if (alpha[i]) std::copy_n(&rgb.pixels[3 * i], 3, &out.pixels[3 * i]);
+  mm::io::write_png(path, out);
+}
+
+// MD5 of the visible area: rows top to bottom, R, G, B (and A, for a stream
+// with alpha) per pixel (spec.md 5.5).
 std::string picture_md5(const MmdecPicture& p) {
-  return mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height);
+  return mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * bytes_per_pixel(p), p.height);
 }
 
 struct Md5Expectation {
@@ -104,6 +137,10 @@ int main(int argc, char** argv) {
                  "path in pixels any block travels during the frame's exposure, STEP 1 px unless given "
                  "(so sub-frames are at most STEP apart anywhere; a still camera gets N = 1)")
       ->capture_default_str();
+  std::string background_path;
+  app.add_option("--background", background_path,
+                 "A stream with alpha (a sprite): -o writes it composited over this image (of the frame "
+                 "size) instead of as RGBA PNGs");
   app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
   CLI11_PARSE(app, argc, argv);
   int motion_blur = 1;  // fixed N; 0: adaptive
@@ -143,6 +180,7 @@ int main(int argc, char** argv) {
   MmdecSettings settings;
   mmdec_default_settings(&settings);
   settings.n_threads = threads;
+  settings.output_alpha = blurring ? 0 : 1;  // a sprite's pictures with alpha (blurred frames are RGB)
   MmdecContext* ctx = nullptr;
   if (const int r = mmdec_open(&ctx, bytes.data(), bytes.size(), &settings); r < 0) {
     std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(),
@@ -152,6 +190,26 @@ int main(int argc, char** argv) {
   }
   MmdecStreamInfo info;
   mmdec_get_info(ctx, &info);
+  std::optional<mm::RgbImage> background;
+  if (!background_path.empty()) {
+    try {
+      background = mm::io::read_rgb8(background_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mmdec: %s\n", e.what());
+      mmdec_close(&ctx);
+      return 1;
+    }
+    if (!info.has_alpha || downsample > 1 || blurring || std::uint32_t(background->width) != info.width ||
+        std::uint32_t(background->height) != info.height) {
+      std::fprintf(stderr,
+                   "mmdec: --background needs a stream with alpha, a %ux%u image, and no --downsample or "
+                   "--motion-blur\n",
+                   info.width, info.height);
+      mmdec_close(&ctx);
+      return 2;
+    }
+  }
+  const mm::RgbImage* backdrop = background ? &*background : nullptr;
   int status = 0;
   if ((downsample > 1 || blurring) && (md5 || !verify_path.empty())) {
     std::fprintf(
@@ -187,7 +245,7 @@ int main(int argc, char** argv) {
     }
     if (md5) std::printf("%s  face%u@%u\n", picture_md5(pic).c_str(), view_face, t);
     try {
-      if (!out_dir.empty()) mm::io::write_png(out_dir, shown(pic));
+      if (!out_dir.empty()) write_shown_png(out_dir, shown(pic), pic, backdrop);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mmdec: %s\n", e.what());
       status = 1;
@@ -330,7 +388,7 @@ int main(int argc, char** argv) {
       if (!out_dir.empty()) {
         char name[32];
         std::snprintf(name, sizeof name, "%06u.png", i);
-        mm::io::write_png(fs::path(out_dir) / name, frame_image());
+        write_shown_png(fs::path(out_dir) / name, frame_image(), pic, backdrop);
       }
       if (y4m_file && !y4m.write_frame(frame_image())) {
         std::fprintf(stderr, "mmdec: %s: write error\n", y4m_path.c_str());

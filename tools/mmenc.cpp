@@ -150,6 +150,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-lattice", no_lattice, "Encode a lattice's frames as one sequence instead");
   app.add_option("--frames", frames_text,
                  "Encode only frames A:B (inclusive) as a closed segment; join segments with mmcat");
+  bool alpha = false;
+  app.add_flag("--alpha", alpha,
+               "A sprite (paper 4.4): the images' alpha channel says which pixels are the object (alpha 0: "
+               "not); the stream has alpha, carries only the object's pixels and fills no holes");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   CLI11_PARSE(app, argc, argv);
 
@@ -197,6 +201,12 @@ int main(int argc, char** argv) {
   settings.map_lambda = map_lambda;
   settings.patch_lambda = patch_lambda;
   settings.patch_any_tile = patch_any_tile;
+  settings.alpha = alpha;
+  if (alpha && patches) {
+    std::fprintf(stderr,
+                 "mmenc: --alpha and --patches do not go together (a sprite's holes are transparent)\n");
+    return 2;
+  }
 
   try {
     const mm::input::SequenceInfo seq = mm::input::read_sequence(input);
@@ -223,7 +233,7 @@ int main(int argc, char** argv) {
     source.height = seq.height;
     source.camera = [&](std::size_t i) { return seq.frames[first + i].camera; };
     source.load = [&](std::size_t i, mm::RgbImage& color, mm::DepthImage& depth) {
-      mm::input::FrameData f = mm::input::load_frame(seq, first + i);
+      mm::input::FrameData f = mm::input::load_frame(seq, first + i, alpha);
       color = std::move(f.color);
       depth = std::move(f.depth);
     };
@@ -244,6 +254,10 @@ int main(int argc, char** argv) {
     const bool lattice = !no_lattice && frames_text.empty() &&
                          std::all_of(seq.frames.begin(), seq.frames.end(),
                                      [](const auto& f) { return f.lattice_col >= 0 && f.lattice_row >= 0; });
+    if (lattice && alpha) {
+      std::fprintf(stderr, "mmenc: --alpha is not supported for lattices yet (use --no-lattice)\n");
+      return 2;
+    }
     if (lattice) {
       mm::enc::LatticeSettings ls;
       ls.step = lattice_step;

@@ -46,6 +46,10 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "Render threads (0: all cores)")->capture_default_str();
   bool sky = false;
   app.add_flag("--sky", sky, "Open the ceiling: sky at infinity (depth +inf in the EXR) above the walls");
+  bool sprite = false;
+  app.add_flag("--sprite", sprite,
+               "Render only the checker ball on its pedestal, as a sprite: RGBA PNGs, alpha 0 (and depth "
+               "+inf) where the object is not; encode with mmenc --alpha");
   app.add_option("-o,--output", out_dir, "Output directory (created if missing)")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -63,7 +67,7 @@ int main(int argc, char** argv) {
   mm::scene::SequenceSettings settings;
   settings.path = *kind;
   settings.frames = frames;
-  settings.render = {size->a, size->b, supersample, threads, sky};
+  settings.render = {size->a, size->b, supersample, threads, sky, sprite};
   if (*kind == mm::scene::PathKind::grid) {
     if (!grid_text.empty()) {
       const auto g = mm::cli::parse_size(grid_text, 4096);

@@ -23,6 +23,7 @@ bool same_format(const SequenceHeader& a, const SequenceHeader& b) {
          a.colour_primaries == b.colour_primaries &&
          a.transfer_characteristics == b.transfer_characteristics &&
          a.matrix_coefficients == b.matrix_coefficients && a.full_range == b.full_range &&
+         a.alpha == b.alpha &&
          std::uint64_t(a.frame_rate_num) * b.frame_rate_den ==
              std::uint64_t(b.frame_rate_num) * a.frame_rate_den;
 }
@@ -46,7 +47,7 @@ bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segme
     // to the decoder, as in any stream).
     for (const ChunkRef& c : maps[s].nodes) {
       Node node;
-      if (!read_node(c, node, why)) return failed_segment = s, error = why, false;
+      if (!read_node(c, node, why, h.alpha)) return failed_segment = s, error = why, false;
     }
     for (const ChunkRef& c : maps[s].faces) {
       Face face;

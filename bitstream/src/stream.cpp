@@ -47,7 +47,7 @@ void write_header_fields(ByteWriter& w, const SequenceHeader& h) {
   w.u32(h.frame_count);
   w.u32(h.node_count);
   w.u32(h.face_count);
-  w.u32(0);  // reserved_flags
+  w.u32(h.alpha ? kSeqFlagAlpha : 0);  // flags (reserved_flags in version 1.0)
 }
 
 bool read_header_fields(ByteReader& r, SequenceHeader& h, std::string& error) {
@@ -63,7 +63,7 @@ bool read_header_fields(ByteReader& r, SequenceHeader& h, std::string& error) {
   h.frame_count = r.u32();
   h.node_count = r.u32();
   h.face_count = r.u32();
-  const std::uint32_t reserved = r.u32();
+  const std::uint32_t flags = r.u32();
   if (!r.ok() || r.remaining() != 0) return error = "SEQH has the wrong size", false;
   if (h.width < 1 || h.height < 1 || h.width > kMaxDimension || h.height > kMaxDimension)
     return error = "SEQH: frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
@@ -77,7 +77,8 @@ bool read_header_fields(ByteReader& r, SequenceHeader& h, std::string& error) {
   if (h.frame_count < 1 || h.frame_count > kMaxFrames) return error = "SEQH: frame_count out of range", false;
   if (h.node_count < 1 || h.node_count > kMaxNodes) return error = "SEQH: node_count out of range", false;
   if (h.face_count > kMaxFaces) return error = "SEQH: face_count out of range", false;
-  if (reserved != 0) return error = "SEQH: reserved_flags must be zero", false;
+  if ((flags & ~kSeqFlagAlpha) != 0) return error = "SEQH: reserved_flags must be zero", false;
+  h.alpha = (flags & kSeqFlagAlpha) != 0;
   return true;
 }
 
@@ -96,6 +97,7 @@ StreamWriter::StreamWriter(const SequenceHeader& header) : header_(header) {
   ByteWriter w;
   write_header_fields(w, header);
   chunk("SEQH", 0, w.data(), false);
+  if (header.alpha) raise_version_minor(kVersionMinorAlpha);  // spec.md 10
 }
 
 void StreamWriter::chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload,
@@ -134,6 +136,10 @@ void StreamWriter::node(const Node& n) {
   w.u8(n.keyframe_codec);
   w.u32(std::uint32_t(n.payload.size()));
   w.bytes(n.payload);
+  if (header_.alpha) {
+    w.u32(std::uint32_t(n.alpha.size()));
+    w.bytes(n.alpha);
+  }
   chunk("NODE", n.node_id, w.data());
 }
 
@@ -437,7 +443,7 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
   return true;
 }
 
-bool read_node(const ChunkRef& c, Node& n, std::string& error) {
+bool read_node(const ChunkRef& c, Node& n, std::string& error, bool alpha) {
   ByteReader r(c.payload, c.size);
   n.node_id = r.u32();
   const std::string where = describe(c, n.node_id);
@@ -451,12 +457,19 @@ bool read_node(const ChunkRef& c, Node& n, std::string& error) {
   n.lattice_row = std::int32_t(r.u32());
   n.keyframe_codec = std::uint8_t(r.u8());
   const std::uint32_t payload_size = r.u32();
-  if (!r.ok() || r.remaining() != payload_size)
+  if (!r.ok() || (alpha ? r.remaining() < payload_size : r.remaining() != payload_size))
     return error = where + ": keyframe payload size is wrong", false;
   if (n.keyframe_codec > 1)
     return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
   const std::uint8_t* p = r.take(payload_size);
   n.payload.assign(p, p + payload_size);
+  n.alpha.clear();
+  if (alpha) {
+    const std::uint32_t alpha_size = r.u32();
+    if (!r.ok() || r.remaining() != alpha_size) return error = where + ": alpha mask size is wrong", false;
+    const std::uint8_t* a = r.take(alpha_size);
+    n.alpha.assign(a, a + alpha_size);
+  }
   return true;
 }
 

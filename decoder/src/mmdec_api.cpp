@@ -41,7 +41,8 @@ namespace {
 int hand_out(MmdecContext* c, mm::RgbImage&& img, std::uint32_t frame_index, MmdecPicture* out) {
   MmdecPicture p;
   std::string why;
-  const int rc = mm::dec::api::make_picture(std::move(img), c->allocator, frame_index, {}, p, why);
+  const int rc = mm::dec::api::make_picture(std::move(img), c->allocator, frame_index, {}, p, why,
+                                            mm::dec::api::picture_alpha(c));
   if (rc < 0) {
     if (!why.empty()) c->fail(std::move(why));
     return rc;
@@ -97,6 +98,7 @@ int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
   info->face_count = h.face_count;
   info->version_major = mm::bs::kVersionMajor;
   info->version_minor = std::uint32_t(records.version_minor());
+  info->has_alpha = h.alpha ? 1 : 0;
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "mmdec/mmdec.h"
 #include "stream_session.h"
@@ -15,7 +16,8 @@ struct MmdecContext {
       : session({s.n_threads > 0 ? s.n_threads : 1, s.max_pixels, s.max_frame_delay}),
         allocator(s.allocator),
         logger_cookie(s.logger_cookie),
-        logger(s.logger) {}
+        logger(s.logger),
+        output_alpha(s.output_alpha != 0) {}
 
   // Every message mmdec_last_error() gives goes to the logger too.
   void fail(std::string message) {
@@ -27,6 +29,7 @@ struct MmdecContext {
   MmdecPicAllocator allocator;
   void* logger_cookie;
   void (*logger)(void*, int, const char*);
+  bool output_alpha;  // RGBA32 pictures for streams with alpha
   std::string last_error;
   // A context whose open failed only answers mmdec_last_error(): its stream
   // was not (fully) validated, so nothing may be decoded from it.
@@ -67,6 +70,12 @@ int guarded(MmdecContext* c, const char* where, F&& f) {
     if (c) c->fail(e.what());
     return MMDEC_ERR(EINVAL);
   }
+}
+
+// The alpha plane a picture of `c` carries (RGBA32), or null (RGB24).
+inline const std::vector<std::uint8_t>* picture_alpha(const MmdecContext* c) {
+  const mm::bs::StreamScanner& records = c->session.records();
+  return c->output_alpha && records.has_header() && records.header().alpha ? &c->session.alpha() : nullptr;
 }
 
 // Settings the library cannot use: an allocator with one callback only.

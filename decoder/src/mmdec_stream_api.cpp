@@ -44,8 +44,8 @@ int mmdec_get_picture(MmdecContext* c, MmdecPicture* out) {
     std::string why;
     const int rc = status_code(c, c->session.peek_picture(img, which, why), why);
     if (rc < 0) return rc;
-    const int made =
-        mm::dec::api::make_picture(std::move(img), c->allocator, which.frame_index, which.props, *out, why);
+    const int made = mm::dec::api::make_picture(std::move(img), c->allocator, which.frame_index, which.props,
+                                                *out, why, mm::dec::api::picture_alpha(c));
     if (made < 0) {
       if (!why.empty()) c->fail(std::move(why));
       return made;  // the frame stays next

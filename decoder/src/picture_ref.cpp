@@ -29,16 +29,27 @@ std::string size_text(const MmdecPicture& p) {
 }  // namespace
 
 int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
-                 const PacketProps& props, MmdecPicture& out, std::string& error) {
+                 const PacketProps& props, MmdecPicture& out, std::string& error,
+                 const std::vector<std::uint8_t>* alpha) {
+  // RGBA32: the pixels interleaved with alpha, in the image's own buffer.
+  const std::size_t channels = alpha ? 4 : 3;
+  if (alpha) {
+    std::vector<std::uint8_t> rgba(alpha->size() * 4);
+    for (std::size_t i = 0; i < alpha->size(); ++i) {
+      std::copy_n(&image.pixels[3 * i], 3, &rgba[4 * i]);
+      rgba[4 * i + 3] = (*alpha)[i];
+    }
+    image.pixels = std::move(rgba);
+  }
   MmdecPicture pic;
   std::memset(&pic, 0, sizeof pic);
   pic.width = std::uint32_t(image.width);
   pic.height = std::uint32_t(image.height);
-  pic.format = MMDEC_PIXEL_RGB24;
+  pic.format = alpha ? MMDEC_PIXEL_RGBA32 : MMDEC_PIXEL_RGB24;
   pic.frame_index = frame_index;
   pic.timestamp = props.timestamp;
   pic.user_data = props.user_data;
-  const std::size_t row = std::size_t(image.width) * 3;
+  const std::size_t row = std::size_t(image.width) * channels;
   // Allocated before the caller's buffer, so that running out of memory
   // cannot lose it.
   std::unique_ptr<PictureRef> ref(new (std::nothrow) PictureRef);

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "frame_schedule.h"
 #include "mm/image.h"
@@ -21,8 +22,11 @@ inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, timestamp);
 // Hands `image` out as `out` (every field written). Returns 0 or a negative
 // error code with a message in `error` (out of memory, the allocator's
 // failure or its broken contract).
+// `alpha` (a stream with alpha, output_alpha set): width * height values
+// interleaved as an MMDEC_PIXEL_RGBA32 picture; null: RGB24.
 int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
-                 const PacketProps& props, MmdecPicture& out, std::string& error);
+                 const PacketProps& props, MmdecPicture& out, std::string& error,
+                 const std::vector<std::uint8_t>* alpha = nullptr);
 int add_reference(MmdecPicture& dst, const MmdecPicture& src);
 // Drops p's reference and clears the fields up to `ref`.
 void drop_reference(MmdecPicture& p);

@@ -2,6 +2,7 @@
 
 #include "hole_patch.h"
 #include "keyframe_decoder.h"
+#include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/fixed_point.h"
 
 namespace mm::dec {
@@ -16,21 +17,29 @@ void StreamDecoder::clear_caches() {
   faces_.clear();
 }
 
-const RgbImage* StreamDecoder::node_image(std::uint32_t id, std::string& error) {
-  for (auto& [nid, img] : nodes_)
-    if (nid == id) return &img;
+const StreamDecoder::NodePicture* StreamDecoder::node_image(std::uint32_t id, std::string& error) {
+  for (auto& [nid, pic] : nodes_)
+    if (nid == id) return &pic;
   const bs::ChunkRef* chunk = records_->node(id);
   if (!chunk) return error = "node " + std::to_string(id) + " is not in the stream", nullptr;
   bs::Node node;
-  if (!bs::read_node(*chunk, node, error)) return nullptr;
-  RgbImage img;
+  if (!bs::read_node(*chunk, node, error, header().alpha)) return nullptr;
+  NodePicture pic;
   std::string why;
   if (!decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(), int(header().width),
-                       int(header().height), img, why, threads))
+                       int(header().height), pic.image, why, threads))
+    return error = bs::describe(*chunk, id) + ": " + why, nullptr;
+  if (header().alpha && !bs::decode_alpha_mask(node.alpha.data(), node.alpha.size(), int(header().width),
+                                               int(header().height), pic.alpha, why))
     return error = bs::describe(*chunk, id) + ": " + why, nullptr;
   if (nodes_.size() >= kNodeCache) nodes_.pop_front();
-  nodes_.emplace_back(id, std::move(img));
+  nodes_.emplace_back(id, std::move(pic));
   return &nodes_.back().second;
+}
+
+void StreamDecoder::clear_transparent(RgbImage& out) const {
+  for (std::size_t i = 0; i < alpha_.size(); ++i)
+    if (alpha_[i] == 0) out.pixels[3 * i] = out.pixels[3 * i + 1] = out.pixels[3 * i + 2] = 0;
 }
 
 const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
@@ -59,21 +68,41 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
     return error = bs::describe(*records_->face(face_id), face_id) + ": t2 must be 0 for a two-source face",
            false;
   const RgbImage* sources[3] = {nullptr, nullptr, nullptr};
+  const NodePicture* first = nullptr;
   for (int s = 0; s < f->source_count; ++s) {
     // Decoding a node may evict another from the cache, so fetch them all
     // first and look them up again once all are in.
     if (!node_image(f->node_ids[std::size_t(s)], error)) return false;
   }
-  for (int s = 0; s < f->source_count; ++s) sources[s] = node_image(f->node_ids[std::size_t(s)], error);
+  for (int s = 0; s < f->source_count; ++s) {
+    const NodePicture* pic = node_image(f->node_ids[std::size_t(s)], error);
+    sources[s] = &pic->image;
+    if (s == 0) first = pic;
+  }
   SynthesisOptions options;
   options.resampling = f->resampling == 1 ? Resampling::bilinear : Resampling::nearest;
   options.threads = threads;
+  options.fill = !header().alpha;  // a sprite's holes stay transparent (spec.md 5.8)
   if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
     return error = bs::describe(*records_->face(face_id), face_id) +
                    ": a frame's projective params do not fit the face",
            false;
-  synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
-             face_params(*f, t, exact, t2), options, scratch_, out);
+  const SynthesisStats stats =
+      synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
+                 face_params(*f, t, exact, t2), options, scratch_, out);
+  alpha_.clear();
+  if (header().alpha) {
+    // Alpha is coverage: 255 where a block reached the pixel; a face
+    // without blocks shows its first source, alpha included.
+    if (stats.copied) {
+      alpha_ = first->alpha;
+    } else {
+      const std::vector<std::uint8_t>& covered = scratch_.canvas.coverage();
+      alpha_.resize(covered.size());
+      for (std::size_t i = 0; i < covered.size(); ++i) alpha_[i] = covered[i] ? 255 : 0;
+    }
+    clear_transparent(out);
+  }
   return true;
 }
 
@@ -86,9 +115,11 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
   if (!record) return error = "frame " + std::to_string(index) + " has not arrived", false;
   const bs::FrameRecord& fr = *record;
   if (fr.type == bs::FrameType::node) {
-    const RgbImage* img = node_image(fr.ref_id, error);
-    if (!img) return false;
-    out = *img;
+    const NodePicture* pic = node_image(fr.ref_id, error);
+    if (!pic) return false;
+    out = pic->image;
+    alpha_ = pic->alpha;
+    clear_transparent(out);
     return true;
   }
   if (!synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2)) return false;
@@ -96,8 +127,11 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
   bs::HolePatch patch;
   const bs::ChunkRef* chunk = records_->patch(index);
   if (!chunk) return error = "frame " + std::to_string(index) + ": its PTCH has not arrived", false;
-  return bs::read_patch(*chunk, header(), patch, error) &&
-         apply_hole_patch(patch, out, mosaic_, error, threads);
+  if (!bs::read_patch(*chunk, header(), patch, error) ||
+      !apply_hole_patch(patch, out, mosaic_, error, threads))
+    return false;
+  clear_transparent(out);  // a patch sends colour, not alpha
+  return true;
 }
 
 }  // namespace mm::dec

@@ -29,19 +29,30 @@ class StreamDecoder {
   // After the records were replaced (a restarted or resumed stream): the
   // cached nodes and faces may no longer be theirs.
   void clear_caches();
+  // Streams with alpha (spec.md 5.8): the alpha plane of the picture the last
+  // successful decode_frame or synthesize_view made (width * height values,
+  // 255 = object, 0 = transparent); empty for other streams.
+  const std::vector<std::uint8_t>& alpha() const { return alpha_; }
 
   int threads = 1;
 
  private:
   const bs::SequenceHeader& header() const { return records_->header(); }
-  const RgbImage* node_image(std::uint32_t id, std::string& error);
+  struct NodePicture {
+    RgbImage image;
+    std::vector<std::uint8_t> alpha;  // streams with alpha only
+  };
+  const NodePicture* node_image(std::uint32_t id, std::string& error);
+  // Streams with alpha: RGB 0 wherever alpha is 0.
+  void clear_transparent(RgbImage& out) const;
   const bs::Face* face(std::uint32_t id, std::string& error);
 
   const bs::StreamScanner* records_;
-  std::deque<std::pair<std::uint32_t, RgbImage>> nodes_;  // most recent last
+  std::deque<std::pair<std::uint32_t, NodePicture>> nodes_;  // most recent last
   std::deque<std::pair<std::uint32_t, bs::Face>> faces_;
   SynthesisScratch scratch_;
   RgbImage mosaic_;  // a hole patch's decoded tiles
+  std::vector<std::uint8_t> alpha_;
 };
 
 }  // namespace mm::dec

@@ -62,6 +62,8 @@ class StreamSession {
   Status synthesize(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error);
 
   const bs::StreamScanner& records() const { return input_.scanner(); }
+  // Streams with alpha: the alpha plane of the last picture decoded.
+  const std::vector<std::uint8_t>& alpha() const { return decoder_.alpha(); }
   // mmdec_get_frame_delay: the stream's frame delay once it has been seen
   // whole, else the bound the settings and the header give; -1 before SEQH.
   std::int64_t frame_delay() const;

@@ -24,6 +24,7 @@ PixelTracks track_pixels(const SourceView& source, std::span<const Camera> targe
     for (int x = 0; x < t.width; ++x) {
       const std::size_t i = std::size_t(y) * std::size_t(t.width) + std::size_t(x);
       const double u = x + 0.5, v = y + 0.5, z = depth.at(x, y);
+      if (is_transparent(depth.at(x, y))) t.valid[i] = 0;  // not part of the object: never in a block
       // Sky is a direction: w = 0, so only rotation moves it.
       const glm::dvec4 world = std::isfinite(z) ? glm::dvec4(unproject(cam, u, v, z), 1.0)
                                                 : glm::dvec4(ray_direction(cam, u, v), 0.0);

@@ -57,6 +57,7 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
   dec::SynthesisScratch scratch;
   dec::SynthesisOptions options;
   options.resampling = settings.bilinear ? dec::Resampling::bilinear : dec::Resampling::nearest;
+  options.fill = !settings.alpha;  // a sprite's decoder fills nothing: holes stay black, as the truth is
   ArcQuality q;
   RgbImage out;
   for (std::size_t f = a + 1; f < b; ++f) {

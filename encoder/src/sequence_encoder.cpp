@@ -8,6 +8,7 @@
 #include "hole_patches.h"
 #include "keyframe_decoder.h"
 #include "keyframe_planner.h"
+#include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/stream.h"
 #include "node_camera.h"
 #include "synthesize.h"
@@ -24,9 +25,38 @@ std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint)
 
 namespace {
 
-// Every keyframe of the plan, coded with `settings`.
+// A sprite keyframe's pixels outside the object are not shown, but bilinear
+// drawing reads them next to the object's edge: they get the colour of the
+// nearest object pixels (averaged, a ring per pass), so edges keep their
+// colour and the flat rest codes to almost nothing.
+void extend_object_colour(RgbImage& color, const std::vector<std::uint8_t>& mask, int passes = 4) {
+  const int w = color.width, h = color.height;
+  std::vector<std::uint8_t> known = mask, next = mask;
+  for (int pass = 0; pass < passes; ++pass) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
+        if (known[i]) continue;
+        int sum[3] = {0, 0, 0}, n = 0;
+        const int nx[4] = {x - 1, x + 1, x, x}, ny[4] = {y, y, y - 1, y + 1};
+        for (int k = 0; k < 4; ++k) {
+          if (nx[k] < 0 || ny[k] < 0 || nx[k] >= w || ny[k] >= h) continue;
+          if (!known[std::size_t(ny[k]) * std::size_t(w) + std::size_t(nx[k])]) continue;
+          for (int c = 0; c < 3; ++c) sum[c] += color.at(nx[k], ny[k])[c];
+          ++n;
+        }
+        if (n == 0) continue;
+        for (int c = 0; c < 3; ++c) color.at(x, y)[c] = std::uint8_t((sum[c] + n / 2) / n);
+        next[i] = 1;
+      }
+    known = next;
+  }
+}
+
+// Every keyframe of the plan, coded with `settings` (with `alpha`, each with
+// its alpha mask).
 std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const std::vector<std::size_t>& keys,
-                                            const KeyframeSettings& settings,
+                                            const KeyframeSettings& settings, bool alpha,
                                             const std::function<void(std::size_t)>& done = {}) {
   std::vector<EncodedKeyframe> coded;
   coded.reserve(keys.size());
@@ -34,7 +64,14 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const std
     RgbImage color;
     DepthImage depth;
     source.load(keys[k], color, depth);
+    std::vector<std::uint8_t> mask;
+    if (alpha) {
+      mask.resize(depth.values.size());
+      for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = !is_transparent(depth.values[i]);
+      extend_object_colour(color, mask);
+    }
     coded.push_back(encode_keyframe(color, settings));
+    if (alpha) coded.back().alpha = bs::encode_alpha_mask(mask, color.width, color.height);
     if (done) done(k);
   }
   return coded;
@@ -62,6 +99,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   header.frame_count = std::uint32_t(source.frame_count);
   header.node_count = std::uint32_t(keys.size());
   header.face_count = std::uint32_t(plan.arcs.size());
+  header.alpha = settings.alpha;
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
@@ -76,6 +114,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
     if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(frame);
     node.keyframe_codec = coded[k].codec;
     node.payload = coded[k].payload;
+    node.alpha = coded[k].alpha;
     std::size_t before = writer.size();
     writer.node(node);
     stats.bytes_keyframes += writer.size() - before;
@@ -136,7 +175,7 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
                                                      const KeyframePlan& plan, SequenceStats& stats,
                                                      const EncodeProgress& progress) {
   SequenceStats scratch;
-  const std::vector<EncodedKeyframe> empty(plan.keys.size(), EncodedKeyframe{1, {}});
+  const std::vector<EncodedKeyframe> empty(plan.keys.size(), EncodedKeyframe{1, {}, {}});
   const std::size_t fixed = write_stream(source, settings, plan, empty, scratch).size();
   KeyframeSettings ks = settings.keyframe;
   // Bisection for the largest quality that fits. When none does, the last
@@ -145,7 +184,7 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
   std::vector<EncodedKeyframe> best, last;
   while (lo <= hi) {
     ks.quality = (lo + hi + 1) / 2;
-    last = code_keyframes(source, plan.keys, ks);
+    last = code_keyframes(source, plan.keys, ks, settings.alpha);
     if (progress)
       progress(std::min(source.frame_count, source.frame_count * (8 + ++step) / 16), source.frame_count);
     if (fixed + payload_bytes(last) <= settings.target_bytes) {
@@ -224,6 +263,8 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
   if (requested.target_bytes > 0 && requested.keyframe.lossless)
     throw std::invalid_argument("a size target needs lossy keyframes");
+  if (requested.alpha && requested.hole_patches)
+    throw std::invalid_argument("a stream with alpha has no hole patches (a sprite's holes are transparent)");
   SequenceSettings settings = requested;
   // One exchange rate between bits and squared error for every decision
   // that trades them (blocks, sent pixels): the keyframe codec's own.
@@ -260,10 +301,11 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   stats.keyframe_quality = settings.keyframe.lossless ? -1 : settings.keyframe.quality;
 
   const std::vector<EncodedKeyframe> coded =
-      settings.target_bytes > 0 ? code_keyframes_for_size(source, settings, plan, stats, progress)
-                                : code_keyframes(source, plan.keys, settings.keyframe, [&](std::size_t k) {
-                                    if (progress) progress(total / 2 + (plan.keys[k] + 1) / 4, total);
-                                  });
+      settings.target_bytes > 0
+          ? code_keyframes_for_size(source, settings, plan, stats, progress)
+          : code_keyframes(source, plan.keys, settings.keyframe, settings.alpha, [&](std::size_t k) {
+              if (progress) progress(total / 2 + (plan.keys[k] + 1) / 4, total);
+            });
   FramePatches patches;
   if (patches_wanted)
     patches = plan_patches(source, settings, plan, coded, price, stats, [&](std::size_t f) {

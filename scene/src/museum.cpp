@@ -62,4 +62,11 @@ bool trace(const Museum& scene, const Ray& ray, Hit& hit) {
   return std::isfinite(hit.t);
 }
 
+bool trace_sprite(const Museum& scene, const Ray& ray, Hit& hit) {
+  constexpr double t_min = 1e-9;
+  intersect(scene.boxes[0], ray, t_min, hit);
+  intersect(scene.spheres[0], ray, t_min, hit);
+  return std::isfinite(hit.t);
+}
+
 }  // namespace mm::scene

@@ -25,6 +25,9 @@ const Museum& museum(bool open_sky = false);
 // from inside the room, but callers must not rely on that).
 bool trace(const Museum& scene, const Ray& ray, Hit& hit);
 
+// The sprite: the checker ball and its pedestal alone.
+bool trace_sprite(const Museum& scene, const Ray& ray, Hit& hit);
+
 // The sky's colour in a direction: depends on the direction only, as a
 // background at infinity must.
 glm::dvec3 sky_colour(const glm::dvec3& direction);

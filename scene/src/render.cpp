@@ -36,10 +36,29 @@ void render_rows(const Camera& cam, const RenderSettings& s, int y0, int y1, Ren
       // so the hit distance t is the planar depth.
       Hit centre;
       centre.t = std::numeric_limits<double>::infinity();
-      const bool hit_centre = trace(scene, {eye, ray_direction(cam, x + 0.5, y + 0.5)}, centre);
+      const Ray centre_ray{eye, ray_direction(cam, x + 0.5, y + 0.5)};
+      const bool hit_centre =
+          s.sprite ? trace_sprite(scene, centre_ray, centre) : trace(scene, centre_ray, centre);
       out.depth.at(x, y) = hit_centre ? float(centre.t) : kSkyDepth;
       glm::dvec3 sum(0);
-      if (k == 1) {
+      if (s.sprite) {
+        // Alpha from the centre sample, as depth; colour from the samples
+        // that hit the object.
+        const std::size_t i = std::size_t(y) * std::size_t(s.width) + std::size_t(x);
+        out.alpha[i] = hit_centre ? 255 : 0;
+        int hits = 0;
+        for (int j = 0; j < k && hit_centre; ++j)
+          for (int i2 = 0; i2 < k; ++i2) {
+            Hit h;
+            h.t = std::numeric_limits<double>::infinity();
+            const double u = k == 1 ? x + 0.5 : x + (i2 + 0.5) / k, v = k == 1 ? y + 0.5 : y + (j + 0.5) / k;
+            if (trace_sprite(scene, {eye, ray_direction(cam, u, v)}, h)) {
+              sum += shade(h);
+              ++hits;
+            }
+          }
+        if (hits > 0) sum /= double(hits);
+      } else if (k == 1) {
         sum = hit_centre ? shade(centre) : sky_colour(ray_direction(cam, x + 0.5, y + 0.5));
       } else {
         for (int j = 0; j < k; ++j) {
@@ -66,7 +85,9 @@ void render_rows(const Camera& cam, const RenderSettings& s, int y0, int y1, Ren
 RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings) {
   if (settings.width < 1 || settings.height < 1 || settings.supersample < 1)
     throw std::invalid_argument("render_museum: size and supersample must be positive");
-  RenderedFrame out{RgbImage(settings.width, settings.height), DepthImage(settings.width, settings.height)};
+  RenderedFrame out{
+      RgbImage(settings.width, settings.height), DepthImage(settings.width, settings.height), {}};
+  if (settings.sprite) out.alpha.assign(std::size_t(settings.width) * std::size_t(settings.height), 0);
   int threads = settings.threads > 0 ? settings.threads : int(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, settings.height);
   // Interleaved bands of rows balance the load (the floor is cheaper than objects).

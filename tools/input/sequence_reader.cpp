@@ -1,5 +1,6 @@
 #include "input/sequence_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -249,7 +250,7 @@ SequenceInfo read_sequence(const fs::path& transforms_json) {
   return seq;
 }
 
-FrameData load_frame(const SequenceInfo& seq, std::size_t index) {
+FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {
   const Context ctx(seq.json_path, index);
   if (index >= seq.frames.size())
     ctx.fail("frame index out of range (the sequence has " + std::to_string(seq.frames.size()) + " frames)");
@@ -257,7 +258,12 @@ FrameData load_frame(const SequenceInfo& seq, std::size_t index) {
 
   FrameData out;
   try {
-    out.color = io::read_rgb8(info.image_path);
+    if (alpha) {
+      if (!io::read_rgba8(info.image_path, out.color, out.alpha))
+        ctx.fail(info.image_path.string() + ": the image has no alpha channel");
+    } else {
+      out.color = io::read_rgb8(info.image_path);
+    }
     out.depth = io::read_depth(info.depth_path);
   } catch (const io::ImageError& e) {
     ctx.fail(e.what());  // already starts with the image's path
@@ -297,6 +303,12 @@ FrameData load_frame(const SequenceInfo& seq, std::size_t index) {
       value = z > seq.far ? kSkyDepth : static_cast<float>(z);
     }
   }
+  // Not part of the object: never tracked, shown as nothing.
+  for (std::size_t i = 0; i < out.alpha.size(); ++i)
+    if (out.alpha[i] == 0) {
+      out.depth.values[i] = kTransparentDepth;
+      std::fill_n(&out.color.pixels[3 * i], 3, std::uint8_t{0});
+    }
   return out;
 }
 

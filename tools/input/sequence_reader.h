@@ -45,12 +45,17 @@ struct SequenceInfo {
 struct FrameData {
   RgbImage color;
   DepthImage depth;  // planar depth; background is kSkyDepth (+inf)
+  // load_frame with `alpha`: the image's alpha channel. Pixels where it is 0
+  // are not part of the object: depth kTransparentDepth, colour 0.
+  std::vector<std::uint8_t> alpha;
 };
 
 // Parses and validates transforms.json only; images are read per frame.
 SequenceInfo read_sequence(const std::filesystem::path& transforms_json);
 
 // Reads and validates frame `index`'s colour and depth.
-FrameData load_frame(const SequenceInfo& sequence, std::size_t index);
+// `alpha`: also its alpha channel (a sprite; an image without one is an
+// error).
+FrameData load_frame(const SequenceInfo& sequence, std::size_t index, bool alpha = false);
 
 }  // namespace mm::input

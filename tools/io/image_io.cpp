@@ -82,6 +82,27 @@ RgbImage read_rgb8(const fs::path& path) {
   return img;
 }
 
+bool read_rgba8(const fs::path& path, RgbImage& rgb, std::vector<std::uint8_t>& alpha) {
+  auto in = open_input(path);
+  const ImageSpec& spec = in->spec();
+  if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1) fail(path, "image has no pixels");
+  const int nch = spec.nchannels;
+  std::vector<std::uint8_t> raw(size_t(spec.width) * size_t(spec.height) * size_t(nch));
+  if (!in->read_image(0, 0, 0, nch, TypeDesc::UINT8, raw.data()))
+    fail(path, "cannot decode image: " + in->geterror());
+  const size_t n = size_t(spec.width) * size_t(spec.height);
+  rgb = RgbImage(spec.width, spec.height);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      rgb.pixels[i * 3 + size_t(c)] = raw[i * size_t(nch) + size_t(nch >= 3 ? c : 0)];
+  alpha.clear();
+  if (spec.alpha_channel < 0 && nch != 2 && nch != 4) return false;
+  const int a = spec.alpha_channel >= 0 ? spec.alpha_channel : nch - 1;
+  alpha.resize(n);
+  for (size_t i = 0; i < n; ++i) alpha[i] = raw[i * size_t(nch) + size_t(a)];
+  return true;
+}
+
 DepthImage read_depth(const fs::path& path) {
   auto in = open_input(path);
   const ImageSpec& spec = in->spec();
@@ -114,6 +135,18 @@ DepthImage read_depth(const fs::path& path) {
 void write_png(const fs::path& path, const RgbImage& image) {
   ImageSpec spec(image.width, image.height, 3, TypeDesc::UINT8);
   write_image(path, spec, TypeDesc::UINT8, image.pixels.data());
+}
+
+void write_png(const fs::path& path, const RgbImage& image, const std::vector<std::uint8_t>& alpha) {
+  if (alpha.size() != image.pixels.size() / 3) fail(path, "alpha plane does not match the image size");
+  std::vector<std::uint8_t> rgba(alpha.size() * 4);
+  for (size_t i = 0; i < alpha.size(); ++i) {
+    for (int c = 0; c < 3; ++c) rgba[i * 4 + size_t(c)] = image.pixels[i * 3 + size_t(c)];
+    rgba[i * 4 + 3] = alpha[i];
+  }
+  ImageSpec spec(image.width, image.height, 4, TypeDesc::UINT8);
+  spec.alpha_channel = 3;
+  write_image(path, spec, TypeDesc::UINT8, rgba.data());
 }
 
 void write_depth_exr(const fs::path& path, const DepthImage& depth) {

@@ -24,6 +24,9 @@ std::pair<int, int> image_size(const std::filesystem::path& path);
 // Any image OpenImageIO reads, as 8-bit RGB: grey is expanded, alpha dropped,
 // other bit depths converted by OpenImageIO's rules (rounding to nearest).
 RgbImage read_rgb8(const std::filesystem::path& path);
+// The same, and the alpha channel (the last of 2 or 4 channels) as width *
+// height bytes into `alpha`; false (alpha empty) if the image has none.
+bool read_rgba8(const std::filesystem::path& path, RgbImage& rgb, std::vector<std::uint8_t>& alpha);
 
 // A depth map, values as stored (no sky handling here). Float images: the
 // first channel named Z, ViewLayer.Depth.Z, RenderLayer.Depth.Z or Depth.Z,
@@ -33,6 +36,9 @@ DepthImage read_depth(const std::filesystem::path& path);
 // Writers go through a temporary file in the same directory and rename it
 // into place, so an interrupted run never leaves a partial file behind.
 void write_png(const std::filesystem::path& path, const RgbImage& image);
+// An RGBA PNG: `alpha` holds width * height values.
+void write_png(const std::filesystem::path& path, const RgbImage& image,
+               const std::vector<std::uint8_t>& alpha);
 void write_depth_exr(const std::filesystem::path& path, const DepthImage& depth);
 
 // Writes `text` or `bytes` to `path` atomically, the same way.

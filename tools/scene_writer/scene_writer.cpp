@@ -41,7 +41,10 @@ void write_sequence(const fs::path& dir, const SequenceSettings& s, const Progre
     const RenderedFrame f = render_museum(cam, s.render);
     const std::string image = "images/" + frame_name(i, "png");
     const std::string depth = "depth/" + frame_name(i, "exr");
-    io::write_png(dir / image, f.color);
+    if (s.render.sprite)
+      io::write_png(dir / image, f.color, f.alpha);
+    else
+      io::write_png(dir / image, f.color);
     io::write_depth_exr(dir / depth, f.depth);
     nlohmann::json entry = {
         {"file_path", image}, {"depth_file_path", depth}, {"transform_matrix", rows_of(cam.cam_to_world)}};
@@ -73,6 +76,7 @@ void write_sequence(const fs::path& dir, const SequenceSettings& s, const Progre
         {"sky", s.render.open_sky}}},
       {"frames", std::move(frames)},
   };
+  if (s.render.sprite) doc["mm_scene"]["sprite"] = true;
   if (s.path == PathKind::grid) doc["mm_scene"]["lattice"] = {s.lattice.cols, s.lattice.rows};
   io::write_text_file(dir / "transforms.json", doc.dump(2) + "\n");
 }

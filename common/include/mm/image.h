@@ -36,4 +36,12 @@ struct DepthImage {
 
 inline constexpr float kSkyDepth = std::numeric_limits<float>::infinity();
 
+// A pixel that is not part of the object (sprite input: alpha 0). The
+// encoder never tracks it nor puts it in a block, and codes it as outside
+// the keyframe's alpha mask.
+inline constexpr float kTransparentDepth = std::numeric_limits<float>::quiet_NaN();
+inline bool is_transparent(float depth) {
+  return depth != depth;  // NaN
+}
+
 }  // namespace mm

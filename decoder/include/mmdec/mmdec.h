@@ -72,7 +72,10 @@ extern "C" {
 
 typedef struct MmdecContext MmdecContext;
 
-typedef enum MmdecPixelFormat { MMDEC_PIXEL_RGB24 = 0 } MmdecPixelFormat;
+/* RGBA32: R, G, B, A per pixel (stride >= 4 * width), only for streams with
+ * alpha (MmdecStreamInfo.has_alpha) when MmdecSettings.output_alpha is set.
+ * Alpha is 0 or 255 (a sprite's coverage) and R = G = B = 0 where it is 0. */
+typedef enum MmdecPixelFormat { MMDEC_PIXEL_RGB24 = 0, MMDEC_PIXEL_RGBA32 = 1 } MmdecPixelFormat;
 
 typedef struct MmdecPicture {
   uint8_t* data; /* top-left pixel; rows `stride` bytes apart */
@@ -97,15 +100,16 @@ typedef struct MmdecPicture {
  * caller's buffer.
  *
  * alloc_picture(pic, cookie): the library has set pic->width, height,
- * format (MMDEC_PIXEL_RGB24), frame_index, timestamp and user_data, and every
+ * format (MMDEC_PIXEL_RGB24, or RGBA32), frame_index, timestamp and user_data, and every
  * other field to 0. The callback sets pic->data and pic->stride, and may set
  * pic->allocator_data; it returns 0, or a negative errno value, which the
  * call that wanted the picture returns (the frame then stays next in line
  * for mmdec_get_picture). Its buffer must hold `height` rows of `stride`
  * bytes; data and stride must be multiples of 64 (MMDEC_PICTURE_ALIGNMENT),
- * stride >= 3 * width. A buffer that breaks this is released at once and the
- * call fails with MMDEC_ERR(EINVAL). The library writes exactly the first
- * 3 * width bytes of each row, nothing between rows or after the last.
+ * stride >= 3 * width (4 * width for RGBA32). A buffer that breaks this is
+ * released at once and the call fails with MMDEC_ERR(EINVAL). The library
+ * writes exactly the first 3 * width (4 * width) bytes of each row, nothing
+ * between rows or after the last.
  *
  * release_picture(pic, cookie): called once per picture when its last
  * reference is dropped (mmdec_picture_unref), with the fields as
@@ -142,9 +146,13 @@ typedef struct MmdecSettings {
    * at the FRAM chunk that exceeds it; 0: no limit. This also bounds the
    * frames a streaming context holds before it can output them. */
   uint32_t max_frame_delay;
+  /* Nonzero: pictures of a stream with alpha (a sprite, spec.md 5.8) are
+   * MMDEC_PIXEL_RGBA32. 0: every picture is RGB24 (a sprite over black). */
+  uint32_t output_alpha;
   /* Zero; room for later fields: the settings keep the size they had in
-   * version 0.1.0 (5 pointers and max_frame_delay came out of 56 bytes). */
-  uint8_t reserved[52 - 5 * sizeof(void*)];
+   * version 0.1.0 (5 pointers, max_frame_delay and output_alpha came out of
+   * 56 bytes). */
+  uint8_t reserved[48 - 5 * sizeof(void*)];
 } MmdecSettings;
 
 typedef struct MmdecStreamInfo {
@@ -153,7 +161,8 @@ typedef struct MmdecStreamInfo {
   uint32_t frame_rate_num, frame_rate_den;
   uint32_t node_count, face_count;
   uint32_t version_major, version_minor;
-  uint8_t reserved[28];
+  uint32_t has_alpha; /* 1: a sprite (SEQH flag alpha, version 1.2) */
+  uint8_t reserved[24];
 } MmdecStreamInfo;
 
 typedef enum MmdecFrameKind { MMDEC_FRAME_NODE = 0, MMDEC_FRAME_FACE = 1 } MmdecFrameKind;

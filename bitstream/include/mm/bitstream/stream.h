@@ -159,7 +159,9 @@ class StreamScanner {
 // chunk (type, number, offset).
 bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std::string& error);
 
-bool read_node(const ChunkRef& chunk, Node& node, std::string& error);
+// `alpha`: the stream's sequence header has kSeqFlagAlpha (the node then
+// carries an alpha mask after its keyframe payload).
+bool read_node(const ChunkRef& chunk, Node& node, std::string& error, bool alpha = false);
 // Parses and checks a PTCH chunk (the mosaic payload is left to the keyframe
 // decoder).
 bool read_patch(const ChunkRef& chunk, const SequenceHeader& header, HolePatch& patch, std::string& error);

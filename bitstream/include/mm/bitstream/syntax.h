@@ -24,6 +24,11 @@ inline constexpr std::uint8_t kVersionMajor = 1;
 inline constexpr std::uint8_t kVersionMinor = 0;
 // The lowest version_minor of a stream with hole patches (PTCH chunks).
 inline constexpr std::uint8_t kVersionMinorPatches = 1;
+// The lowest version_minor of a stream with alpha (sequence header flag
+// kSeqFlagAlpha: a sprite, spec.md 3.4).
+inline constexpr std::uint8_t kVersionMinorAlpha = 2;
+// sequence_header() flags; every other bit is reserved (zero).
+inline constexpr std::uint32_t kSeqFlagAlpha = 1;
 inline constexpr int kMinPatchTileLog2 = 3, kMaxPatchTileLog2 = 6;
 
 // --- sequence_header()
@@ -35,6 +40,9 @@ struct SequenceHeader {
   std::uint8_t full_range = 1;
   std::uint32_t frame_rate_num = 30, frame_rate_den = 1;
   std::uint32_t frame_count = 0, node_count = 0, face_count = 0;
+  // kSeqFlagAlpha: a sprite (an object alone): every node carries an alpha
+  // mask, pictures have alpha, nothing is hole-filled (spec.md 5.8).
+  bool alpha = false;
 };
 
 // Informative: the camera a node was rendered from (not used to decode).
@@ -51,6 +59,8 @@ struct Node {
   std::int32_t lattice_col = -1, lattice_row = -1;
   std::uint8_t keyframe_codec = 0;  // 0: lossless MED+zstd, 1: AV1 intra
   std::vector<std::uint8_t> payload;
+  // Streams with alpha only: the keyframe's alpha mask, coded (alpha_mask.h).
+  std::vector<std::uint8_t> alpha;
 };
 
 // One quadtree block of a source keyframe: the pixels [x, x + size) x

@@ -26,6 +26,7 @@ struct KeyframeSettings {
 struct EncodedKeyframe {
   std::uint8_t codec = 0;  // mm::dec::kKeyframeLossless or mm::dec::kKeyframeAv1
   std::vector<std::uint8_t> payload;
+  std::vector<std::uint8_t> alpha;  // streams with alpha: the coded mask (bs::encode_alpha_mask)
 };
 
 // Throws std::invalid_argument when the image is empty or its pixel buffer does

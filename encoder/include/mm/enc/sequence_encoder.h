@@ -57,6 +57,11 @@ struct SequenceSettings {
   int patch_tile_log2 = 4;
   double patch_lambda = 1.0;
   bool bilinear = true;  // the faces' resampling
+  // A sprite (paper 4.4): the frames show one object; pixels whose depth is
+  // kTransparentDepth are not part of it. The stream has alpha: blocks carry
+  // only the object's pixels, each keyframe an alpha mask, and the decoder
+  // fills no holes. Not with hole patches.
+  bool alpha = false;
   std::uint32_t fps_num = 30, fps_den = 1;
   int zstd_level = 19;  // block lists
 };
@@ -66,7 +71,9 @@ struct FrameSource {
   std::size_t frame_count = 0;
   int width = 0, height = 0;
   std::function<Camera(std::size_t)> camera;
-  // Colour and depth of a frame that becomes a keyframe.
+  // Colour and depth of a frame that becomes a keyframe (with
+  // SequenceSettings::alpha: depth kTransparentDepth and colour 0 where the
+  // pixel is not part of the object).
   std::function<void(std::size_t, RgbImage&, DepthImage&)> load;
   // Lattice position of a frame, for the informative node record.
   std::function<std::pair<int, int>(std::size_t)> lattice;

@@ -3,6 +3,9 @@
 // sources), or K x K box-filtered samples for anti-aliased colour.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "mm/camera.h"
 #include "mm/image.h"
 
@@ -14,11 +17,16 @@ struct RenderSettings {
   int supersample = 1;    // K: K x K colour samples per pixel; depth is always at the centre
   int threads = 0;        // 0: one per hardware thread
   bool open_sky = false;  // no ceiling: sky at infinity (depth +inf) above the walls
+  // A sprite (paper 4.4): only the checker ball on its pedestal, nothing
+  // around it: alpha 255 where the pixel centre's ray hits it, else 0 (colour
+  // 0, depth +inf).
+  bool sprite = false;
 };
 
 struct RenderedFrame {
   RgbImage color;
-  DepthImage depth;  // planar depth in metres
+  DepthImage depth;                 // planar depth in metres
+  std::vector<std::uint8_t> alpha;  // sprite only: width * height, 0 or 255
 };
 
 // Deterministic: the same camera and settings give the same bytes whatever
