@@ -54,6 +54,9 @@ mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bit
 target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
 
 mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_decoder mm_scene LABELS stress)
+# Block lists of a few bytes that declare huge sizes (spec.md Appendix A, item
+# 11), under an operator new that counts.
+mm_add_test(allocation_bound_test SOURCES allocation_bound_test.cpp LIBS mm_bitstream LABELS stress)
 
 # Fuzz targets (tests/fuzz/, in the manner of dav1d's tests/libfuzzer): each
 # is a LLVMFuzzerTestOneInput. Every build links them with a replay driver

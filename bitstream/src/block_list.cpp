@@ -166,6 +166,44 @@ struct Decoder {
   }
 };
 
+// An upper bound on the bytes a Zstandard frame can decompress to, from its
+// block headers (RFC 8878, 3.1.1.2): a Raw or RLE block regenerates exactly
+// Block_Size bytes, a Compressed block at most Block_Maximum_Size (128 KiB).
+// So a frame of N bytes gives at most about 32768 * N bytes, whatever its
+// Frame_Content_Size says. `data` is already known to be exactly one frame
+// (ZSTD_findFrameCompressedSize); 0 if the walk finds it is not.
+std::uint64_t zstd_output_bound(const std::uint8_t* data, std::size_t size) {
+  if (size < 5) return 0;
+  const std::uint8_t descriptor = data[4];
+  const unsigned fcs_flag = descriptor >> 6, single_segment = (descriptor >> 5) & 1,
+                 did_flag = descriptor & 3;
+  static constexpr std::size_t kDictionaryIdBytes[4] = {0, 1, 2, 4};
+  const std::size_t fcs_bytes = fcs_flag ? std::size_t(1) << fcs_flag : single_segment;
+  std::size_t pos = 5 + (single_segment ? 0 : 1) + kDictionaryIdBytes[did_flag] + fcs_bytes;
+  std::uint64_t bound = 0;
+  for (bool last = false; !last;) {
+    if (pos > size || size - pos < 3) return 0;
+    const std::uint32_t header =
+        data[pos] | std::uint32_t(data[pos + 1]) << 8 | std::uint32_t(data[pos + 2]) << 16;
+    pos += 3;
+    last = header & 1;
+    const std::size_t block_size = header >> 3;
+    std::size_t stored = block_size;
+    switch ((header >> 1) & 3) {
+      case 0: bound += block_size; break;  // Raw
+      case 1:                              // RLE: one byte, repeated
+        bound += block_size;
+        stored = 1;
+        break;
+      case 2: bound += ZSTD_BLOCKSIZE_MAX; break;  // Compressed
+      default: return 0;                           // Reserved
+    }
+    if (size - pos < stored) return 0;
+    pos += stored;
+  }
+  return bound;
+}
+
 }  // namespace
 
 bool drawn_before(const Block& a, const Block& b, int max_block_log2) {
@@ -245,6 +283,12 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
     return error = "block list is not exactly one zstd frame", false;
   const unsigned long long declared = ZSTD_getFrameContentSize(packed, packed_size);
   if (declared != content_size) return error = "block list zstd frame does not declare content_size", false;
+  // The content buffer is sized from content_size only once the frame's
+  // blocks can produce that many bytes: within ContentLimit alone, a frame
+  // of a few bytes could make it tens of GB (Appendix A, item 11). A frame
+  // that cannot is corrupt anyway (4.2): this finds it before allocating.
+  if (content_size > zstd_output_bound(packed, packed_size))
+    return error = "block list zstd frame is corrupt", false;
   std::vector<std::uint8_t> content(content_size);
   const std::size_t got = ZSTD_decompress(content.data(), content.size(), packed, packed_size);
   if (ZSTD_isError(got) || got != content_size) return error = "block list zstd frame is corrupt", false;
@@ -259,11 +303,11 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   if (!c.ok() || c.remaining() != 0) return error = "block list streams do not add up to content_size", false;
 
   face.blocks.clear();
-  // Each block costs at least its present bit in the structure stream: a
-  // bound from bytes that exist, where block_count alone could reserve
-  // gigabytes for a list of a few bytes.
-  face.blocks.reserve(
-      std::size_t(std::min<std::uint64_t>(block_count, 8 * std::uint64_t(stream_size[kStructure]))));
+  // Each block costs at least its present bit in the structure stream and
+  // its disparity_delta byte: a bound from bytes that exist, where
+  // block_count alone could reserve gigabytes for a list of a few bytes.
+  face.blocks.reserve(std::size_t(std::min<std::uint64_t>(
+      {block_count, 8 * std::uint64_t(stream_size[kStructure]), std::uint64_t(stream_size[kDisparity])})));
   BitReader structure(stream[kStructure], stream_size[kStructure]);
   BitReader quadratic_flags(stream[kQuadraticFlags], stream_size[kQuadraticFlags]);
   ByteReader disparity(stream[kDisparity], stream_size[kDisparity]);
