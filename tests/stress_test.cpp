@@ -1,15 +1,18 @@
-// Numerical stress (ctest -L stress): depths at the edges of float, points
-// behind the camera, extreme fields of view, offsets across the whole frame,
-// t out of range, a 10,001-frame sequence and an 8192x8192 frame. Each test
+// Numerical stress (ctest -L stress): depths at the edges of float, NaN and
+// negative depths, points behind the camera, extreme fields of view, offsets
+// across the whole frame, t out of range, a 10,001-frame sequence, 1x1 frames
+// and an 8192x8192 frame. Each test
 // asserts a bound, not only that nothing crashed.
 #include <gtest/gtest.h>
 #include <malloc.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <new>
 #include <numbers>
+#include <tuple>
 
 #include "mm/bitstream/stream.h"
 #include "mm/enc/arc_encoder.h"
@@ -120,30 +123,56 @@ mm::Camera camera_at(glm::dvec3 eye, double hfov_degrees, int width, int height)
   return c;
 }
 
-TEST(Stress, DepthAtTheEdgesOfFloatStaysLocal) {
+// A walk whose first keyframe has 4 x 4 patches of the given depths: the
+// quality of the in-betweens away from the patches (40 px around each),
+// damaged and clean, and the motion model the encoder chose.
+struct Damaged {
+  Quality q, q_clean;
+  int motion_model = 0;
+};
+Damaged with_depth_patches(const std::vector<std::tuple<int, int, float>>& patches) {
   const MuseumArc clean = mm::testing::render_museum_arc(mm::scene::PathKind::walk, 60, 8, 8, 320, 180);
   MuseumArc damaged = clean;
-  // A speck a micrometre from the lens, a patch at 1e9 m, sky marked as inf
-  // and as Blender's 1e10: every kind of extreme depth in one keyframe.
   mm::DepthImage& d = damaged.frames[0].depth;
   std::vector<std::uint8_t> mask(std::size_t(320 * 180), 1);
-  auto patch = [&](int x0, int y0, float value) {
+  for (const auto& [x0, y0, value] : patches) {
     for (int y = y0; y < y0 + 4; ++y)
       for (int x = x0; x < x0 + 4; ++x) d.at(x, y) = value;
     for (int y = std::max(0, y0 - 40); y < std::min(180, y0 + 44); ++y)
       for (int x = std::max(0, x0 - 40); x < std::min(320, x0 + 44); ++x) mask[std::size_t(y * 320 + x)] = 0;
-  };
-  patch(60, 60, 1e-6f);
-  patch(200, 40, 1e9f);
-  patch(250, 120, std::numeric_limits<float>::infinity());
-  patch(100, 140, 1e10f);
-  const Quality q_clean =
-      quality(clean, mm::enc::encode_arc(clean.a(), clean.b(), clean.inbetween(), automatic()), &mask);
+  }
   const auto enc = mm::enc::encode_arc(damaged.a(), damaged.b(), damaged.inbetween(), automatic());
-  const Quality q = quality(damaged, enc, &mask);
-  std::printf("extreme depths: away from the patches %.2f dB (clean %.2f dB), motion model %d\n", q.codec,
-              q_clean.codec, enc.face.motion_model);
-  EXPECT_GE(q.codec, q_clean.codec - 0.5) << "a few extreme pixels must not degrade the rest of the frame";
+  return {quality(damaged, enc, &mask),
+          quality(clean, mm::enc::encode_arc(clean.a(), clean.b(), clean.inbetween(), automatic()), &mask),
+          enc.face.motion_model};
+}
+
+TEST(Stress, DepthAtTheEdgesOfFloatStaysLocal) {
+  // A speck a micrometre from the lens, a patch at 1e9 m, sky marked as inf
+  // and as Blender's 1e10: every kind of extreme depth in one keyframe.
+  const Damaged r = with_depth_patches({{60, 60, 1e-6f},
+                                        {200, 40, 1e9f},
+                                        {250, 120, std::numeric_limits<float>::infinity()},
+                                        {100, 140, 1e10f}});
+  std::printf("extreme depths: away from the patches %.2f dB (clean %.2f dB), motion model %d\n", r.q.codec,
+              r.q_clean.codec, r.motion_model);
+  EXPECT_GE(r.q.codec, r.q_clean.codec - 0.5)
+      << "a few extreme pixels must not degrade the rest of the frame";
+}
+
+// The input readers refuse NaN and negative depths (input_reader_test); a
+// program calling the encoder library directly may not: such pixels must
+// stay as local as the extreme ones above.
+TEST(Stress, NanAndNegativeDepthsFedToTheLibraryStayLocal) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const Damaged r = with_depth_patches({{60, 60, std::numeric_limits<float>::quiet_NaN()},
+                                        {200, 40, -1.0f},
+                                        {250, 120, -inf},
+                                        {100, 140, -1e-6f}});
+  std::printf("NaN and negative depths: away from the patches %.2f dB (clean %.2f dB), motion model %d\n",
+              r.q.codec, r.q_clean.codec, r.motion_model);
+  EXPECT_TRUE(std::isfinite(r.q.codec));
+  EXPECT_GE(r.q.codec, r.q_clean.codec - 0.5);
 }
 
 TEST(Stress, PointsBehindTheDestinationCamera) {
@@ -278,6 +307,61 @@ TEST(Stress, Frame10000DecodesAsFrame10) {
   mmdec_close(&c);
   std::printf("%d frames, %zu keyframes, %zu bytes\n", kFrames, stats.keyframes, bytes.size());
   EXPECT_EQ(f10, f10000);
+}
+
+TEST(Stress, OneByOneFramesEncodeAndDecode) {
+  // A 1 x 1 sequence: every block is the whole frame, every hole has no
+  // neighbour. Keyframes are lossless, so they must come back exactly; an
+  // in-between must lie within the range of the two keyframes around it
+  // (it is a blend of their one pixel, or a copy of one).
+  constexpr int kFrames = 9;
+  auto camera = [](std::size_t i) { return camera_at({-0.3 + 0.05 * double(i), 1.5, 1.5}, 60, 1, 1); };
+  std::vector<mm::RgbImage> colour;
+  mm::enc::FrameSource src;
+  src.frame_count = kFrames;
+  src.width = src.height = 1;
+  src.camera = camera;
+  src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
+    auto f = mm::scene::render_museum(camera(i), {1, 1, 1, 0});
+    c = std::move(f.color);
+    d = std::move(f.depth);
+  };
+  mm::enc::SequenceSettings settings;
+  settings.keyint = 4;
+  mm::enc::SequenceStats stats;
+  const auto bytes = mm::enc::encode_sequence(src, settings, stats);
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
+  std::vector<std::array<std::uint8_t, 3>> got(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    MmdecPicture p;
+    ASSERT_EQ(mmdec_decode_frame(c, std::uint32_t(i), &p), 0) << mmdec_last_error(c);
+    ASSERT_EQ(p.width, 1u);
+    ASSERT_EQ(p.height, 1u);
+    std::copy_n(p.data, 3, got[std::size_t(i)].begin());
+    mmdec_picture_unref(&p);
+  }
+  mmdec_close(&c);
+  int worst = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    const auto truth = mm::scene::render_museum(camera(std::size_t(i)), {1, 1, 1, 0}).color;
+    const int k0 = i / 4 * 4, k1 = std::min(k0 + 4, kFrames - 1);
+    for (int ch = 0; ch < 3; ++ch) {
+      const int v = got[std::size_t(i)][std::size_t(ch)];
+      worst = std::max(worst, std::abs(v - int(truth.at(0, 0)[ch])));
+      if (i % 4 == 0) {
+        EXPECT_EQ(v, int(truth.at(0, 0)[ch])) << "keyframe " << i;
+      } else {
+        const int a = got[std::size_t(k0)][std::size_t(ch)], b = got[std::size_t(k1)][std::size_t(ch)];
+        EXPECT_GE(v, std::min(a, b)) << "frame " << i;
+        EXPECT_LE(v, std::max(a, b)) << "frame " << i;
+      }
+    }
+  }
+  std::printf("1x1: %d frames, %zu keyframes, %zu bytes, largest error against the render %d\n", kFrames,
+              stats.keyframes, bytes.size(), worst);
 }
 
 TEST(Stress, An8192x8192FrameDecodesWithinTheStatedMemory) {
