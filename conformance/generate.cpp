@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/md5.h"
+#include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/stream.h"
 #include "mm/enc/face_encoder.h"
 #include "mm/enc/keyframe_encoder.h"
@@ -31,7 +32,7 @@ struct Rendered {
 };
 
 Rendered render(mm::scene::PathKind path, int path_frames, int count, int w, int h,
-                mm::scene::LatticeSize lattice = {}) {
+                mm::scene::LatticeSize lattice = {}, bool sprite = false) {
   Rendered r;
   const auto poses = mm::scene::make_camera_path(path, path_frames, lattice);
   for (int i = 0; i < count; ++i) {
@@ -39,7 +40,7 @@ Rendered render(mm::scene::PathKind path, int path_frames, int count, int w, int
     c.k = mm::scene::default_intrinsics(w, h);
     c.cam_to_world = poses[std::size_t(i)].cam_to_world;
     r.cameras.push_back(c);
-    r.frames.push_back(mm::scene::render_museum(c, {w, h, 1, 1}));
+    r.frames.push_back(mm::scene::render_museum(c, {w, h, 1, 1, false, sprite}));
   }
   return r;
 }
@@ -53,6 +54,9 @@ mm::enc::FrameSource source_of(const Rendered& r) {
   s.load = [&r](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
     c = r.frames[i].color;
     d = r.frames[i].depth;
+    // A sprite: not the object where alpha is 0.
+    for (std::size_t p = 0; p < r.frames[i].alpha.size(); ++p)
+      if (r.frames[i].alpha[p] == 0) d.values[p] = mm::kTransparentDepth;
   };
   return s;
 }
@@ -94,6 +98,7 @@ void write_text(const fs::path& path, const std::string& text) {
 std::string first_error(const Bytes& bytes, std::string* md5_lines) {
   MmdecSettings s;
   mmdec_default_settings(&s);
+  s.output_alpha = 1;  // streams with alpha: MD5s of R, G, B, A (spec.md 5.5)
   MmdecContext* c = nullptr;
   std::string error;
   if (mmdec_open(&c, bytes.data(), bytes.size(), &s) < 0) {
@@ -108,8 +113,10 @@ std::string first_error(const Bytes& bytes, std::string* md5_lines) {
         break;
       }
       if (md5_lines)
-        *md5_lines += mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height) + "  " +
-                      std::to_string(i) + "\n";
+        *md5_lines +=
+            mm::cli::md5_of_rows(p.data, p.stride,
+                                 std::size_t(p.width) * (p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3), p.height) +
+            "  " + std::to_string(i) + "\n";
       mmdec_picture_unref(&p);
     }
   }
@@ -394,6 +401,29 @@ int main(int argc, char** argv) {
                 "a hand-made patch of the last tile column of a 12x10 frame (4x8 and 4x2 pixels shown)",
                 patched_stream());
 
+    // Alpha (version 1.2): sprites, the checker ball alone.
+    const Rendered sprite = render(PathKind::orbit, 20, 9, 64, 48, {}, true);
+    const Bytes sprite_stream = encode(sprite, [](auto& s) {
+      s.keyint = 4;
+      s.keyframe.lossless = true;
+      s.arc.motion_model = 0;
+      s.alpha = true;
+    });
+    suite.valid("alpha_sprite_orbit",
+                "alpha (a sprite): lossless keyframes with alpha masks; orbit: blocks of the object only, "
+                "holes and the outside transparent (no fill); bilinear",
+                sprite_stream);
+    const Rendered sprite_still = render(PathKind::still, 5, 5, 40, 24, {}, true);
+    suite.valid("alpha_still_av1",
+                "alpha, AV1 keyframes; static camera: faces without blocks copy their first "
+                "node and its alpha",
+                encode(sprite_still, [](auto& s) {
+                  s.keyint = 4;
+                  s.keyframe.lossless = false;
+                  s.keyframe.quality = 60;
+                  s.alpha = true;
+                }));
+
     // Hand-made edge cases.
     const std::int32_t cmax = mm::bs::kMaxCoefficient;
     suite.valid(
@@ -527,6 +557,21 @@ int main(int argc, char** argv) {
                   patched_stream([](mm::bs::HolePatch& p, auto&) {
                     p.tiles = {1, 4};
                   }));
+    {
+      mm::bs::SequenceHeader h;
+      h.width = h.height = 8;
+      h.frame_count = 1;
+      h.node_count = 1;
+      h.face_count = 0;
+      h.alpha = true;
+      mm::bs::StreamWriter w(h);
+      mm::bs::Node n = node_of(0, 0, mm::RgbImage(8, 8), true);
+      n.alpha = mm::bs::encode_alpha_mask(std::vector<std::uint8_t>(64, 1), 8, 8);
+      n.alpha.pop_back();
+      w.node(n);
+      w.frame(mm::bs::node_frame(0, 0));
+      suite.invalid("alpha_mask_cut", "a node's alpha mask one byte short of its zstd frame", w.finish());
+    }
     suite.invalid("patch_unclaimed", "a PTCH chunk whose frame record says hole_patch_count 0",
                   patched_stream([](auto&, mm::bs::FrameRecord& fr) { fr.hole_patch_count = 0; }));
     std::printf("total %zu bytes\n", suite.total);

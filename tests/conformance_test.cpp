@@ -36,6 +36,7 @@ std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std
   MmdecSettings s;
   mmdec_default_settings(&s);
   s.n_threads = threads;
+  s.output_alpha = 1;  // streams with alpha: RGBA pictures, hashed as R, G, B, A (spec.md 5.5)
   MmdecContext* c = nullptr;
   std::string lines;
   if (mmdec_open(&c, bytes.data(), bytes.size(), &s) < 0) {
@@ -51,7 +52,8 @@ std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std
       error = mmdec_last_error(c);
       break;
     }
-    lines += mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * 3, p.height);
+    lines += mm::cli::md5_of_rows(p.data, p.stride,
+                                  std::size_t(p.width) * (p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3), p.height);
     lines += "  " + std::to_string(i) + "\n";
     mmdec_picture_unref(&p);
   }
@@ -107,10 +109,12 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
     if (map.header.width == 1 && map.header.height == 1) seen.insert("size 1x1");
     if (map.header.width % 2 && map.header.height % 2) seen.insert("odd size");
     if (map.header.width % 8 && map.header.width > 256) seen.insert("width no block size divides");
+    if (map.header.alpha) seen.insert("alpha");
     for (const auto& c : map.nodes) {
       mm::bs::Node n;
-      ASSERT_TRUE(mm::bs::read_node(c, n, error)) << error;
+      ASSERT_TRUE(mm::bs::read_node(c, n, error, map.header.alpha)) << error;
       seen.insert("keyframe codec " + std::to_string(n.keyframe_codec));
+      if (map.header.alpha) seen.insert("alpha, keyframe codec " + std::to_string(n.keyframe_codec));
     }
     for (const auto& c : map.faces) {
       mm::bs::Face f;
@@ -119,6 +123,7 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       seen.insert("motion model " + std::to_string(f.motion_model));
       seen.insert("resampling " + std::to_string(f.resampling));
       if (f.blocks.empty()) seen.insert("face without blocks");
+      if (f.blocks.empty() && map.header.alpha) seen.insert("alpha, face without blocks");
       std::uint64_t source0_area = 0;
       for (const auto& b : f.blocks)
         if (b.source == 0) {
@@ -179,7 +184,11 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
                                    "patch tile 16",
                                    "patch codec 0",
                                    "patch codec 1",
-                                   "clipped patch tile"};
+                                   "clipped patch tile",
+                                   "alpha",
+                                   "alpha, keyframe codec 0",
+                                   "alpha, keyframe codec 1",
+                                   "alpha, face without blocks"};
   for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
   for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
 }

@@ -50,10 +50,11 @@ std::vector<fs::path> streams_in(const char* sub) {
   return out;
 }
 
-std::string md5_lines(const std::vector<mm::testing::OutPicture>& pictures, std::uint32_t width) {
+std::string md5_lines(const std::vector<mm::testing::OutPicture>& pictures, std::uint32_t width,
+                      std::size_t pixel_bytes) {
   std::string lines;
   for (const auto& p : pictures) {
-    const std::size_t row = std::size_t(width) * 3;
+    const std::size_t row = std::size_t(width) * pixel_bytes;
     lines +=
         mm::cli::md5_of_rows(p.rows.data(), std::ptrdiff_t(row), row, std::uint32_t(p.rows.size() / row));
     lines += "  " + std::to_string(p.frame_index) + "\n";
@@ -65,6 +66,12 @@ std::uint32_t width_of(const Bytes& b) {
   // SEQH's payload starts at byte 20 of the stream: its first u32 is width.
   return std::uint32_t(b[20]) | std::uint32_t(b[21]) << 8 | std::uint32_t(b[22]) << 16 |
          std::uint32_t(b[23]) << 24;
+}
+
+// 4 (R, G, B, A) for a stream with alpha: SEQH's flags (payload bytes 33..36)
+// have bit 0 set; else 3.
+std::size_t pixel_bytes_of(const Bytes& b) {
+  return (b[20 + 33] & 1) ? 4 : 3;
 }
 
 std::vector<std::pair<std::string, mm::testing::PieceSizes>> ways(std::size_t size, std::mt19937& rng) {
@@ -84,7 +91,7 @@ TEST(StreamingConformance, EveryStreamInPiecesMatchesItsMd5sInOrder) {
     const Bytes bytes = read_bytes(s);
     const auto whole = mm::testing::decode_whole(bytes);
     ASSERT_EQ(whole.error, "") << name;
-    ASSERT_EQ(md5_lines(whole.pictures, width_of(bytes)), expected) << name;
+    ASSERT_EQ(md5_lines(whole.pictures, width_of(bytes), pixel_bytes_of(bytes)), expected) << name;
     for (const auto& [what, sizes] : ways(bytes.size(), rng)) {
       for (int threads : {1, 2}) {
         if (threads == 2 && what != "random") continue;
@@ -92,7 +99,8 @@ TEST(StreamingConformance, EveryStreamInPiecesMatchesItsMd5sInOrder) {
         settings.n_threads = threads;
         const auto streamed = mm::testing::stream_in_pieces(bytes, sizes, settings);
         EXPECT_EQ(streamed.failed, Call::none) << name << " (" << what << "): " << streamed.error;
-        EXPECT_EQ(md5_lines(streamed.pictures, width_of(bytes)), expected) << name << " (" << what << ")";
+        EXPECT_EQ(md5_lines(streamed.pictures, width_of(bytes), pixel_bytes_of(bytes)), expected)
+            << name << " (" << what << ")";
       }
     }
   }

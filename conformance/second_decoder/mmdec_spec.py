@@ -67,6 +67,7 @@ def scan(d):
             assert typ==b"SEQH" and size==37
             r=R(pay); hdr=dict(width=r.u32(),height=r.u32(),pf=r.u8(),cp=r.u8(),tc=r.u8(),mc=r.u8(),fr=r.u8(),
                 num=r.u32(),den=r.u32(),frame_count=r.u32(),node_count=r.u32(),face_count=r.u32(),res=r.u32())
+            assert hdr["res"] & ~1 == 0; hdr["alpha"] = hdr["res"] & 1   # bit 0: alpha (3.4)
             continue
         r=R(pay)
         if typ in (b"NODE", b"FACE"):
@@ -107,10 +108,14 @@ def med(P,W,i,j):
     if c>=hi: return lo
     if c<=lo: return hi
     return a+b-c
-def decode_node(pay,W,H):
+def decode_node(pay,W,H,alpha=0):
     r=R(pay); r.u32(); r.u32(); r.take(32+96); r.s32(); r.s32(); codec=r.u8(); n=r.u32()
-    assert r.left()==n and codec in (0,1)
-    return decode_image(codec, r, n, W, H)
+    assert (r.left()>=n if alpha else r.left()==n) and codec in (0,1)
+    img=decode_image(codec, r, n, W, H)
+    if not alpha: return img, None
+    an=r.u32(); assert r.left()==an; row=(W+7)//8   # alpha_mask: rows of bits, MSB first (5.8.1)
+    bits=unzstd(r.take(an), row*H)
+    return img, [255 if bits[y*row+x//8]>>(7-x%8)&1 else 0 for y in range(H) for x in range(W)]
 def decode_image(codec,r,n,W,H):
     if codec==1:
         import subprocess, tempfile
@@ -202,9 +207,9 @@ def blend(E,T,T2):
     if len(E)==2: E=E+[([0]*9,[0]*3)]; T2=0
     a,b,c=E; w0=65536-T-T2; w1=T; w2=T2
     return ([(w0*a[0][i]+w1*b[0][i]+w2*c[0][i]+32768)>>16 for i in range(9)],[(w0*a[1][i]+w1*b[1][i]+w2*c[1][i]+32768)>>16 for i in range(3)])
-def synth(face,srcs,T,W,H,exact,T2=0):
+def synth(face,srcs,T,W,H,exact,T2=0,alpha=0):    # returns the picture and Coverage (None: a copy)
     if exact: assert face["mm"]==1 and len(exact)==face["sc"]
-    if not face["blocks"]: return list(srcs[0])
+    if not face["blocks"]: return list(srcs[0]), None
     if face["mm"]==1:
         PP=[exact[s] if exact else blend(face["ends"][s],T,T2) for s in range(face["sc"])]
     W1=min(max((T+128)>>8,1),255); Sv=[T,65536-T]; Wt=[256-W1,W1]
@@ -253,8 +258,8 @@ def synth(face,srcs,T,W,H,exact,T2=0):
         if parts==1: out[i]=rgb[near][i]
         elif tot==256: out[i]=tuple((sm[k]+128)>>8 for k in range(3))
         else: out[i]=tuple((sm[k]+tot//2)//tot for k in range(3))
-    if unc: fill(out,Cov,Lab,W,H)
-    return out
+    if unc and not alpha: fill(out,Cov,Lab,W,H)     # streams with alpha: no fill (5.8)
+    return out, Cov
 def fill(out,Cov,Lab,W,H):
     N=W*H; holes=N-sum(Cov)
     if holes==0 or holes==N: return
@@ -335,20 +340,25 @@ def apply_patch(pay,img,W,H):
 d=open(sys.argv[1],"rb").read()
 hdr,nodes,faces,frames,patches=scan(d)
 W,H=hdr["width"],hdr["height"]
-cache={}
+AL=hdr["alpha"]; cache={}
 def node_img(i):
-    if i not in cache: cache[i]=decode_node(nodes[i],W,H)
+    if i not in cache: cache[i]=decode_node(nodes[i],W,H,AL)
     return cache[i]
+def view(face,T,pp,T2):
+    img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
+    return img, (node_img(face["ids"][0])[1] if Cov is None else [255 if c else 0 for c in Cov])
+def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
+    if not AL: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
+    return hashlib.md5(bytes(v for p,a in zip(img,A) for v in ((p[0],p[1],p[2],a) if a else (0,0,0,0)))).hexdigest()
 for f in range(hdr["frame_count"]):
     ft,ref,T,pp,T2=frames[f]
-    if ft==0: img=node_img(ref)
+    if ft==0: img,A=node_img(ref)
     else:
         face=parse_face(faces[ref],W,H,hdr["node_count"])
-        img=synth(face,[node_img(n) for n in face["ids"]],T,W,H,pp,T2)
+        img,A=view(face,T,pp,T2)
         if f in patches: img=apply_patch(patches[f],img,W,H)
-    print(hashlib.md5(bytes(v for p in img for v in p)).hexdigest()+"  "+str(f))
+    print(md5(img,A)+"  "+str(f))
 if len(sys.argv) > 3:
     fid=int(sys.argv[2]); T=int(sys.argv[3])
     face=parse_face(faces[fid],W,H,hdr["node_count"])
-    img=synth(face,[node_img(n) for n in face["ids"]],T,W,H,[])
-    print("VIEW "+hashlib.md5(bytes(v for p in img for v in p)).hexdigest())
+    print("VIEW "+md5(*view(face,T,[],0)))

@@ -20,7 +20,7 @@ using Bytes = std::vector<std::uint8_t>;
 
 struct OutPicture {
   std::uint32_t frame_index = 0;
-  Bytes rows;  // 3 * width bytes a row, no stride padding
+  Bytes rows;  // 3 * width bytes a row (4 * width: RGBA32), no stride padding
   std::int64_t timestamp = 0;
   void* user_data = nullptr;
   bool operator==(const OutPicture&) const = default;
@@ -30,7 +30,7 @@ inline Bytes rows_of(const MmdecPicture& p) {
   Bytes out;
   for (std::uint32_t y = 0; y < p.height; ++y) {
     const std::uint8_t* row = p.data + std::ptrdiff_t(y) * p.stride;
-    out.insert(out.end(), row, row + std::size_t(p.width) * 3);
+    out.insert(out.end(), row, row + std::size_t(p.width) * (p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3));
   }
   return out;
 }
@@ -58,6 +58,7 @@ using PieceSizes = std::function<std::size_t(std::size_t piece)>;
 inline MmdecSettings default_settings() {
   MmdecSettings s;
   mmdec_default_settings(&s);
+  s.output_alpha = 1;  // streams with alpha: RGBA pictures, as their MD5s are
   return s;
 }
 

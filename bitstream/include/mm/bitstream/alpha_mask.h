@@ -1,4 +1,4 @@
-// The alpha mask of a keyframe in a stream with alpha (spec.md 5.6.3): one
+// The alpha mask of a keyframe in a stream with alpha (spec.md 5.8.1): one
 // bit per pixel, 1 where the pixel is part of the object, rows of
 // ceil(width / 8) bytes, most significant bit first, as one Zstandard frame.
 #pragma once
