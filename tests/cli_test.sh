@@ -58,6 +58,23 @@ if "$bin/mmdec" cut.mmv --md5 -q > /dev/null 2> err.txt; then fail "mmdec accept
 grep -q "truncated" err.txt || fail "truncation not reported: $(cat err.txt)"
 if "$bin/mmdec" orbit.mmv --y4m out.y4m --frames 2:99 -q 2> err.txt; then fail "bad --frames accepted"; fi
 [ ! -e out.y4m ] || fail "a failed run left out.y4m"
+echo '{"frames": [' > bad.json
+if "$bin/mmenc" bad.json -o never.mmv -q 2> err.txt; then fail "mmenc accepted malformed JSON"; fi
+grep -q "bad.json: invalid JSON" err.txt || fail "malformed JSON not named: $(cat err.txt)"
+if "$bin/mmenc" scene/transforms.json -o no/such/dir/x.mmv -q 2> err.txt; then fail "mmenc wrote nowhere"; fi
+grep -q "no/such/dir/x.mmv: cannot write" err.txt || fail "unwritable output not named: $(cat err.txt)"
+# A full disk (a 4 KB file-size limit; writes then fail with EFBIG): an
+# error naming the file, a non-zero exit, no truncated file left that looks
+# valid (OpenImageIO's PNG writer used to leave one and report success).
+full() { (trap '' XFSZ; ulimit -f 4; "$@"); }
+if full "$bin/mmdec" orbit.mmv -o full/ -q 2> err.txt; then fail "mmdec -o succeeded on a full disk"; fi
+grep -q "full/000000.png: cannot write" err.txt || fail "full disk (PNG) not named: $(cat err.txt)"
+[ -z "$(ls full)" ] || fail "a full disk left files: $(ls -l full)"
+if full "$bin/mmdec" orbit.mmv --y4m full.y4m -q 2> err.txt; then fail "mmdec --y4m succeeded on a full disk"; fi
+grep -q "full.y4m: write error" err.txt || fail "full disk (Y4M) not named: $(cat err.txt)"
+if full "$bin/mmenc" scene/transforms.json -o full.mmv -q 2> err.txt; then fail "mmenc succeeded on a full disk"; fi
+grep -q "full.mmv: cannot write" err.txt || fail "full disk (mmenc) not named: $(cat err.txt)"
+[ ! -e full.y4m ] && [ ! -e full.mmv ] || fail "a full disk left a partial output"
 
 # Segments: encoded apart (mmenc --frames) and joined (mmcat), the stream
 # decodes to the segments' frames in order; a bad segment is named.

@@ -1,5 +1,6 @@
 #include "io/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <fstream>
@@ -49,6 +50,17 @@ void write_image(const fs::path& path, const ImageSpec& spec, TypeDesc type, con
   const fs::path tmp = temporary_sibling(path);
   auto out = ImageOutput::create(tmp.string());
   if (!out) fail(path, "no writer for this format: " + OIIO::geterror());
+  // OpenImageIO's PNG writer does not report a failed fwrite: on a full disk
+  // it left a truncated PNG and success. Writers that can write to memory
+  // do so, and the bytes are written (and checked) by write_binary_file.
+  if (out->supports("ioproxy")) {
+    OIIO::Filesystem::IOVecOutput memory;
+    if (!out->set_ioproxy(&memory) || !out->open(tmp.string(), spec) || !out->write_image(type, data) ||
+        !out->close())
+      fail(path, "cannot write image: " + out->geterror());
+    write_binary_file(path, std::vector<std::uint8_t>(memory.buffer().begin(), memory.buffer().end()));
+    return;
+  }
   const bool ok = out->open(tmp.string(), spec) && out->write_image(type, data) && out->close();
   if (!ok) {
     const std::string why = out->geterror();
