@@ -48,6 +48,9 @@ set_tests_properties(soft_shadows PROPERTIES LABELS "example" TIMEOUT 120)
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
+add_test(NAME sprite_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sprite_cli_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/sprite_cli_work)
+set_tests_properties(sprite_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_cli_common
   LABELS conformance)
