@@ -7,6 +7,7 @@
 #include <zstd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <new>
 #include <string>
@@ -79,6 +80,8 @@ Parsed parse(const std::vector<std::uint8_t>& payload) {
   }
   r.total = g_total;
   r.largest = g_largest;
+  std::printf("%zu-byte block list: %s; largest allocation %zu bytes, %zu in all\n", payload.size(),
+              r.ok ? "accepted" : r.error.c_str(), r.largest, r.total);
   return r;
 }
 
