@@ -68,7 +68,20 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
     const Psnr p = psnr(out, cache.get(f).color);
     q.worst_psnr = std::min(q.worst_psnr, p.rgb);
     q.sse += p.mse_rgb * 3.0 * double(p.pixels);
-    q.worst_holes = std::max(q.worst_holes, double(st.uncovered) / double(out.pixels.size() / 3));
+    std::size_t holes = st.uncovered, area = out.pixels.size() / 3;
+    if (settings.alpha) {
+      // A sprite: the share of the object no block reached (the rest of the
+      // frame is meant to stay uncovered).
+      holes = area = 0;
+      const std::vector<float>& depth = cache.get(f).depth.values;
+      const std::vector<std::uint8_t>& covered = scratch.canvas.coverage();
+      for (std::size_t i = 0; i < depth.size(); ++i) {
+        const bool object = !is_transparent(depth[i]);
+        area += object;
+        holes += object && !st.copied && !covered[i];
+      }
+    }
+    q.worst_holes = std::max(q.worst_holes, double(holes) / double(std::max<std::size_t>(area, 1)));
   }
   return q;
 }
