@@ -11,10 +11,13 @@ add_library(mm_decoder STATIC
   src/block_mover.cpp
   src/canvas.cpp
   src/chunk_input.cpp
+  src/cpu_features.cpp
   src/frame_schedule.cpp
   src/hole_fill.cpp
   src/hole_patch.cpp
   src/keyframe_decoder.cpp
+  src/merge_two.cpp
+  src/merge_two_sse41.cpp
   src/mmdec_api.cpp
   src/mmdec_stream_api.cpp
   src/picture_ref.cpp

@@ -1,5 +1,7 @@
 #include "canvas.h"
 
+#include "merge_two.h"
+
 namespace mm::dec {
 
 void Canvas::reset(int width, int height, int sources) {
@@ -18,47 +20,6 @@ void Canvas::reset(int width, int height, int sources) {
   coverage_.resize(n);
   labels_.resize(n);
 }
-
-namespace {
-
-// Raw views of the canvas: byte stores alias everything, so going through the
-// vectors would make the compiler reload every pointer after each store.
-struct LayerView {
-  const std::uint8_t* rgb;
-  const std::uint16_t* label;
-  const std::uint8_t* covered;
-};
-
-// The common case, an arc: the same rule as the general loop below, written
-// without branches so the compiler can keep it in registers. The weights of
-// both sources sum to 256.
-std::size_t resolve_two(const LayerView& a, const LayerView& b, std::uint32_t wa, std::uint32_t wb,
-                        std::size_t n, std::uint8_t* __restrict dst, std::uint8_t* __restrict coverage,
-                        std::uint16_t* __restrict labels) {
-  std::size_t uncovered = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t ca = a.covered[i], cb = b.covered[i];
-    const std::uint32_t la = a.label[i], lb = b.label[i];
-    const std::uint32_t hi = la > lb ? la : lb, lo = la > lb ? lb : la;
-    const bool blend = (ca & cb) && hi - lo <= (hi >> 4) + 16;
-    const bool take_b = cb && (!ca || lb > la);
-    const std::uint8_t* pa = a.rgb + i * 3;
-    const std::uint8_t* pb = b.rgb + i * 3;
-    const std::uint8_t* pick = take_b ? pb : pa;
-    const std::uint32_t keep = (ca | cb) ? 0xFF : 0;
-    std::uint8_t* px = dst + i * 3;
-    for (int c = 0; c < 3; ++c) {
-      const std::uint32_t mixed = (wa * pa[c] + wb * pb[c] + 128) >> 8;
-      px[c] = std::uint8_t((blend ? mixed : pick[c]) & keep);
-    }
-    coverage[i] = std::uint8_t(ca | cb);
-    labels[i] = std::uint16_t(keep ? (take_b ? lb : la) : 0);
-    uncovered += 1 - (ca | cb);
-  }
-  return uncovered;
-}
-
-}  // namespace
 
 std::size_t Canvas::resolve(const std::uint32_t* weights, RgbImage& out) {
   prepare_output(out);
@@ -79,8 +40,9 @@ std::size_t Canvas::resolve_rows(const std::uint32_t* weights, RgbImage& out, in
                       layers_[0].covered.data() + first};
     const LayerView b{layers_[1].rgb.data() + 3 * first, layers_[1].label.data() + first,
                       layers_[1].covered.data() + first};
-    return resolve_two(a, b, weights[0], weights[1], n, out.pixels.data() + 3 * first,
-                       coverage_.data() + first, labels_.data() + first);
+    static const MergeTwoFn merge_two = merge_two_for_cpu();
+    return merge_two(a, b, weights[0], weights[1], n, out.pixels.data() + 3 * first, coverage_.data() + first,
+                     labels_.data() + first);
   }
   LayerView view[kMaxSources];
   std::uint32_t w[kMaxSources];

@@ -1,0 +1,79 @@
+// Every vector kernel must give exactly the bytes of its portable version
+// (cpu_features.h), on inputs built to reach each branch of the rule: either
+// layer or both or neither covered, labels on both sides of the same-surface
+// margin, every weight, and lengths that leave every possible tail.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "cpu_features.h"
+#include "merge_two.h"
+
+namespace {
+
+struct Layers {
+  std::vector<std::uint8_t> rgb[2], covered[2];
+  std::vector<std::uint16_t> label[2];
+};
+
+Layers random_layers(std::size_t n, std::mt19937& rng) {
+  Layers l;
+  for (int s = 0; s < 2; ++s) {
+    l.rgb[s].resize(3 * n);
+    l.covered[s].resize(n);
+    l.label[s].resize(n);
+    for (auto& v : l.rgb[s]) v = std::uint8_t(rng());
+    for (auto& v : l.covered[s]) v = std::uint8_t(rng() % 3 != 0);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t base = std::uint16_t(rng() % 3 == 0 ? rng() : rng() % 64);
+    // The other label near the margin (hi >> 4) + 16 of it, or anywhere.
+    const int margin = (base >> 4) + 16;
+    const int offset = rng() % 4 == 0 ? int(rng() % 65536) - base : margin - 2 + int(rng() % 5);
+    l.label[0][i] = base;
+    l.label[1][i] = std::uint16_t(std::clamp(base + (rng() % 2 ? offset : -offset), 0, 65535));
+    if (rng() % 2) std::swap(l.label[0][i], l.label[1][i]);
+  }
+  return l;
+}
+
+#ifdef MM_HAVE_SSE41_KERNELS
+TEST(SimdKernels, MergeTwoSse41EqualsScalar) {
+  if (!(mm::dec::cpu_flags() & mm::dec::kCpuSse41)) GTEST_SKIP() << "no SSE4.1 on this machine";
+  std::mt19937 rng(77);
+  std::size_t blends = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = trial < 100 ? std::size_t(trial) : 100 + rng() % 5000;
+    const Layers l = random_layers(n, rng);
+    const std::uint32_t wa = 1 + std::uint32_t(rng() % 255), wb = 256 - wa;
+    const mm::dec::LayerView a{l.rgb[0].data(), l.label[0].data(), l.covered[0].data()};
+    const mm::dec::LayerView b{l.rgb[1].data(), l.label[1].data(), l.covered[1].data()};
+    std::vector<std::uint8_t> rgb_s(3 * n), rgb_v(3 * n), cov_s(n), cov_v(n);
+    std::vector<std::uint16_t> lab_s(n), lab_v(n);
+    const std::size_t u_s =
+        mm::dec::merge_two_scalar(a, b, wa, wb, n, rgb_s.data(), cov_s.data(), lab_s.data());
+    const std::size_t u_v =
+        mm::dec::merge_two_sse41(a, b, wa, wb, n, rgb_v.data(), cov_v.data(), lab_v.data());
+    ASSERT_EQ(u_s, u_v) << "trial " << trial;
+    ASSERT_EQ(rgb_s, rgb_v) << "trial " << trial << ", n " << n << ", wa " << wa;
+    ASSERT_EQ(cov_s, cov_v) << "trial " << trial;
+    ASSERT_EQ(lab_s, lab_v) << "trial " << trial;
+    for (std::size_t i = 0; i < n; ++i)
+      blends += l.covered[0][i] && l.covered[1][i] && rgb_s[3 * i] != l.rgb[0][3 * i] &&
+                rgb_s[3 * i] != l.rgb[1][3 * i];
+  }
+  EXPECT_GT(blends, 1000u) << "the inputs must reach the blend";
+}
+#endif
+
+TEST(SimdKernels, ScalarOverrideIsHonoured) {
+  // MMDEC_CPU=scalar (set by the ctest entry of this binary's second run)
+  // must leave no extension enabled.
+  const char* forced = std::getenv("MMDEC_CPU");
+  if (!forced) GTEST_SKIP() << "MMDEC_CPU not set";
+  EXPECT_EQ(mm::dec::cpu_flags(), 0u);
+  EXPECT_EQ(mm::dec::merge_two_for_cpu(), &mm::dec::merge_two_scalar);
+}
+
+}  // namespace
