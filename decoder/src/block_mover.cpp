@@ -3,6 +3,11 @@
 #include <algorithm>
 
 #include "mm/bitstream/fixed_point.h"
+#include "row_ops.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace mm::dec {
 namespace {
@@ -51,28 +56,75 @@ Rect destination(const Placement& p, const Canvas& canvas) {
           std::min<std::int64_t>(std::int64_t(p.src_y1) + p.dy, canvas.height())};
 }
 
-void draw_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, Canvas& canvas) {
+void draw_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, const LayerPointers& layer,
+                  const Canvas& canvas) {
   const Rect r = destination(p, canvas);
   if (r.empty()) return;
-  for (std::int64_t y = r.y0; y < r.y1; ++y)
-    canvas.put_run(b.source, int(r.x0), int(y), int(r.x1 - r.x0), src.at(int(r.x0 - p.dx), int(y - p.dy)),
-                   b.disparity);
+  const std::size_t n = std::size_t(r.x1 - r.x0);
+  for (std::int64_t y = r.y0; y < r.y1; ++y) {
+    const std::size_t i = layer.at(r.x0, y);
+    copy_row(layer.rgb + 3 * i, src.at(int(r.x0 - p.dx), int(y - p.dy)), 3 * n);
+    fill_row(layer.label + i, b.disparity, n);
+    fill_row(layer.covered + i, std::uint8_t(1), n);
+  }
 }
 
 // One row of bilinear samples: byte i of the output from byte i of the
 // pixel (a), its horizontal neighbour (b) and the two in the neighbouring row
 // (c, d). Weights sum to 256 and samples are at most 255, so every sum fits
 // in 16 bits, which lets the compiler use 16-bit vector lanes.
-void bilinear_bytes(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
-                    const std::uint8_t* d, std::size_t n, std::uint16_t w00, std::uint16_t w10,
-                    std::uint16_t w01, std::uint16_t w11) {
+void bilinear_bytes_scalar(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b,
+                           const std::uint8_t* c, const std::uint8_t* d, std::size_t n, std::uint16_t w00,
+                           std::uint16_t w10, std::uint16_t w01, std::uint16_t w11) {
   for (std::size_t i = 0; i < n; ++i)
     o[i] = std::uint8_t(std::uint16_t(std::uint16_t(w00 * a[i]) + std::uint16_t(w10 * b[i]) +
                                       std::uint16_t(w01 * c[i]) + std::uint16_t(w11 * d[i]) + 128u) >>
                         8);
 }
 
-void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, Canvas& canvas) {
+#if defined(__SSE2__)
+// The same eight bytes at a time, in the baseline instruction set of x86-64.
+// A row that is not a multiple of 8 ends with a group overlapping the one
+// before it: those bytes are computed twice from the same inputs, and
+// nothing past the row is read or written.
+inline __m128i bilinear8(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+                         const std::uint8_t* d, __m128i w00, __m128i w10, __m128i w01, __m128i w11) {
+  const __m128i zero = _mm_setzero_si128();
+  auto widen = [&](const std::uint8_t* p) {
+    return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
+  };
+  const __m128i sum =
+      _mm_add_epi16(_mm_add_epi16(_mm_mullo_epi16(widen(a), w00), _mm_mullo_epi16(widen(b), w10)),
+                    _mm_add_epi16(_mm_mullo_epi16(widen(c), w01), _mm_mullo_epi16(widen(d), w11)));
+  const __m128i rounded = _mm_srli_epi16(_mm_add_epi16(sum, _mm_set1_epi16(128)), 8);
+  return _mm_packus_epi16(rounded, zero);
+}
+#endif
+
+void bilinear_bytes(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c,
+                    const std::uint8_t* d, std::size_t n, std::uint16_t w00, std::uint16_t w10,
+                    std::uint16_t w01, std::uint16_t w11) {
+#if defined(__SSE2__)
+  if (n >= 8) {
+    const __m128i v00 = _mm_set1_epi16(std::int16_t(w00)), v10 = _mm_set1_epi16(std::int16_t(w10));
+    const __m128i v01 = _mm_set1_epi16(std::int16_t(w01)), v11 = _mm_set1_epi16(std::int16_t(w11));
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(o + i),
+                       bilinear8(a + i, b + i, c + i, d + i, v00, v10, v01, v11));
+    if (i < n) {
+      const std::size_t j = n - 8;
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(o + j),
+                       bilinear8(a + j, b + j, c + j, d + j, v00, v10, v01, v11));
+    }
+    return;
+  }
+#endif
+  bilinear_bytes_scalar(o, a, b, c, d, n, w00, w10, w01, w11);
+}
+
+void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, const LayerPointers& layer,
+                   const Canvas& canvas) {
   const Rect r = destination(p, canvas);
   if (r.empty()) return;
   // Destination pixel X samples the source at X - dx - e/16: between pixel
@@ -95,7 +147,10 @@ void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, 
     const int sy = int(y - p.dy), sy2 = std::clamp(sy + ny, 0, src.height - 1);
     const std::uint8_t* a = src.at(sx0, sy);
     const std::uint8_t* c = src.at(sx0, sy2);
-    std::uint8_t* o = canvas.run(b.source, int(r.x0), int(y), n, b.disparity);
+    const std::size_t i = layer.at(r.x0, y);
+    fill_row(layer.label + i, b.disparity, std::size_t(n));
+    fill_row(layer.covered + i, std::uint8_t(1), std::size_t(n));
+    std::uint8_t* o = layer.rgb + 3 * i;
     if (first) bilinear_bytes(o, a, a, c, c, 3, w00, w10, w01, w11);
     const std::size_t k = std::size_t(3 * first);
     bilinear_bytes(o + k, a + k, a + k + step, c + k, c + k + step, std::size_t(3 * (n - first - last)), w00,
@@ -160,6 +215,8 @@ FrameParams face_params(const bs::Face& face, std::uint32_t t, const std::vector
 
 void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
                  Resampling resampling, Canvas& canvas, int only_source) {
+  LayerPointers layers[kMaxSources];
+  for (int s = 0; s < canvas.sources(); ++s) layers[s] = canvas.pointers(s);
   for (const bs::Block& b : face.blocks) {
     if (only_source >= 0 && b.source != only_source) continue;
     if (b.source >= sources.size() || b.source >= canvas.sources() || b.size_log2 > 8) continue;
@@ -168,10 +225,11 @@ void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources,
     const SourceParams& sp = params.sources[b.source];
     Placement p;
     if (!place(b, src, face.motion_model, sp, p)) continue;
+    const LayerPointers& layer = layers[b.source];
     if (resampling == Resampling::bilinear && (p.ex != 0 || p.ey != 0))
-      draw_bilinear(b, p, src, canvas);
+      draw_bilinear(b, p, src, layer, canvas);
     else
-      draw_nearest(b, p, src, canvas);
+      draw_nearest(b, p, src, layer, canvas);
   }
 }
 

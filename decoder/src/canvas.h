@@ -31,6 +31,17 @@ struct Layer {
   std::vector<std::uint8_t> covered;
 };
 
+// Where a layer's pixel (x, y) lives, for a drawing loop that keeps the
+// pointers in registers (going through the vectors, every byte store would
+// make the compiler reload them).
+struct LayerPointers {
+  std::uint8_t* rgb;
+  std::uint16_t* label;
+  std::uint8_t* covered;
+  std::size_t width;
+  std::size_t at(std::int64_t x, std::int64_t y) const { return std::size_t(y) * width + std::size_t(x); }
+};
+
 class Canvas {
  public:
   void reset(int width, int height, int sources);
@@ -56,6 +67,10 @@ class Canvas {
     std::fill_n(&l.label[i], std::size_t(n), label);
     std::memset(&l.covered[i], 1, std::size_t(n));
     return &l.rgb[i * 3];
+  }
+  LayerPointers pointers(int s) {
+    Layer& l = layers_[std::size_t(s)];
+    return {l.rgb.data(), l.label.data(), l.covered.data(), std::size_t(width_)};
   }
   // One pixel of layer `s`, kept only if nothing nearer is there already (a
   // Z-buffer; used by the reference renderers, never by the decoder).
