@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "block_bins.h"
 #include "mmbench_timing.h"
 #include "synthesize.h"
 
@@ -27,6 +28,7 @@ StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* cons
   st.blocks = encoding.face.blocks.size();
   const std::span<const RgbImage* const> srcs(sources, 2);
   dec::Canvas canvas;
+  dec::BlockBins bins;
   dec::FillScratch fill;
   RgbImage out;
   std::vector<double> reset, draw, merge, holes_fill;
@@ -38,13 +40,22 @@ StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* cons
       double c = thread_cpu_ms();
       canvas.reset(st.width, st.height, 2);
       t[0] += thread_cpu_ms() - c;
+      // As synthesize() does it: placed and sorted into bands, then each
+      // band drawn and merged in turn; "draw" includes the placing.
       c = thread_cpu_ms();
-      dec::move_blocks(encoding.face, srcs, p, mode, canvas);
+      bins.build(encoding.face, srcs, p, mode, canvas);
       t[1] += thread_cpu_ms() - c;
-      c = thread_cpu_ms();
       const std::uint32_t weights[3] = {p.sources[0].weight, p.sources[1].weight, 0};
-      const std::size_t holes = canvas.resolve(weights, out);
-      t[2] += thread_cpu_ms() - c;
+      canvas.prepare_output(out);
+      std::size_t holes = 0;
+      for (int band = 0; band < bins.bands(); ++band) {
+        c = thread_cpu_ms();
+        bins.draw_band(band, srcs, canvas);
+        const double drawn = thread_cpu_ms();
+        holes += canvas.resolve_rows(weights, out, bins.band_top(band), bins.band_bottom(band));
+        t[1] += drawn - c;
+        t[2] += thread_cpu_ms() - drawn;
+      }
       c = thread_cpu_ms();
       if (holes > 0) dec::fill_holes(out, canvas.coverage(), canvas.labels(), fill);
       t[3] += thread_cpu_ms() - c;

@@ -8,6 +8,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(DAV1D REQUIRED IMPORTED_TARGET dav1d)
 
 add_library(mm_decoder STATIC
+  src/block_bins.cpp
   src/block_mover.cpp
   src/canvas.cpp
   src/chunk_input.cpp

@@ -15,56 +15,18 @@ namespace {
 using bs::kOffsetFracBits;
 using bs::kOffsetOne;
 
-struct Placement {
-  int src_x0, src_y0, src_x1, src_y1;  // the block's pixels in its source, clipped
-  int dx, dy;                          // whole-pixel displacement (rounded)
-  int ex, ey;                          // remainder in 1/16 px, in [-8, 7]
-};
-
 // Splits a displacement in 1/16 px into a rounded whole part and the rest.
-void split(std::int32_t d, int& whole, int& rest) {
-  whole = int((d + kOffsetOne / 2) >> kOffsetFracBits);
-  rest = int(d - (std::int32_t(whole) << kOffsetFracBits));
+void split(std::int32_t d, std::int64_t& whole, int& rest) {
+  whole = (d + kOffsetOne / 2) >> kOffsetFracBits;
+  rest = int(d - std::int32_t(whole * kOffsetOne));
 }
 
-// False when the block is not drawn (its anchor is behind the camera).
-bool place(const bs::Block& b, const RgbImage& src, std::uint8_t motion_model, const SourceParams& sp,
-           Placement& p) {
-  const int size = 1 << b.size_log2;
-  p.src_x0 = b.x;
-  p.src_y0 = b.y;
-  p.src_x1 = std::min(int(b.x) + size, src.width);
-  p.src_y1 = std::min(int(b.y) + size, src.height);
-  std::int32_t dx = 0, dy = 0;
-  if (!block_displacement(b, src.width, src.height, motion_model, sp, dx, dy)) return false;
-  split(dx, p.dx, p.ex);
-  split(dy, p.dy, p.ey);
-  return true;
-}
-
-struct Rect {
-  std::int64_t x0, y0, x1, y1;
-  bool empty() const { return x0 >= x1 || y0 >= y1; }
-};
-
-// The block's destination clipped to the frame, in 64 bits: a stream may
-// carry displacements far outside it.
-Rect destination(const Placement& p, const Canvas& canvas) {
-  return {std::max<std::int64_t>(std::int64_t(p.src_x0) + p.dx, 0),
-          std::max<std::int64_t>(std::int64_t(p.src_y0) + p.dy, 0),
-          std::min<std::int64_t>(std::int64_t(p.src_x1) + p.dx, canvas.width()),
-          std::min<std::int64_t>(std::int64_t(p.src_y1) + p.dy, canvas.height())};
-}
-
-void draw_nearest(const bs::Block& b, const Placement& p, const RgbImage& src, const LayerPointers& layer,
-                  const Canvas& canvas) {
-  const Rect r = destination(p, canvas);
-  if (r.empty()) return;
-  const std::size_t n = std::size_t(r.x1 - r.x0);
-  for (std::int64_t y = r.y0; y < r.y1; ++y) {
-    const std::size_t i = layer.at(r.x0, y);
-    copy_row(layer.rgb + 3 * i, src.at(int(r.x0 - p.dx), int(y - p.dy)), 3 * n);
-    fill_row(layer.label + i, b.disparity, n);
+void draw_nearest(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
+  const std::size_t n = std::size_t(p.x1 - p.x0);
+  for (int y = y_lo; y < y_hi; ++y) {
+    const std::size_t i = layer.at(p.x0, y);
+    copy_row(layer.rgb + 3 * i, src.at(p.x0 - p.dx, y - p.dy), 3 * n);
+    fill_row(layer.label + i, p.label, n);
     fill_row(layer.covered + i, std::uint8_t(1), n);
   }
 }
@@ -123,10 +85,8 @@ void bilinear_bytes(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* 
   bilinear_bytes_scalar(o, a, b, c, d, n, w00, w10, w01, w11);
 }
 
-void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, const LayerPointers& layer,
-                   const Canvas& canvas) {
-  const Rect r = destination(p, canvas);
-  if (r.empty()) return;
+void draw_bilinear(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src,
+                   const LayerPointers& layer) {
   // Destination pixel X samples the source at X - dx - e/16: between pixel
   // X - dx and its neighbour on the side the remainder points away from,
   // clamped to the image (the pixel itself at the edge).
@@ -135,20 +95,20 @@ void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, 
                       fy = std::uint32_t(p.ey < 0 ? -p.ey : p.ey);
   const auto w00 = std::uint16_t((16 - fx) * (16 - fy)), w10 = std::uint16_t(fx * (16 - fy)),
              w01 = std::uint16_t((16 - fx) * fy), w11 = std::uint16_t(fx * fy);
-  const int n = int(r.x1 - r.x0);
-  const int sx0 = int(r.x0 - p.dx), sx_last = sx0 + n - 1;
+  const int n = p.x1 - p.x0;
+  const int sx0 = p.x0 - p.dx, sx_last = sx0 + n - 1;
   // Which of the row's pixels have their neighbour clamped onto themselves:
   // at most the first (nx = -1 at column 0) or the last (nx = 1 at the
   // right edge).
   const int first = nx < 0 && sx0 == 0 ? 1 : 0;
   const int last = nx > 0 && sx_last == src.width - 1 ? 1 : 0;
   const std::ptrdiff_t step = 3 * nx;
-  for (std::int64_t y = r.y0; y < r.y1; ++y) {
-    const int sy = int(y - p.dy), sy2 = std::clamp(sy + ny, 0, src.height - 1);
+  for (int y = y_lo; y < y_hi; ++y) {
+    const int sy = y - p.dy, sy2 = std::clamp(sy + ny, 0, src.height - 1);
     const std::uint8_t* a = src.at(sx0, sy);
     const std::uint8_t* c = src.at(sx0, sy2);
-    const std::size_t i = layer.at(r.x0, y);
-    fill_row(layer.label + i, b.disparity, std::size_t(n));
+    const std::size_t i = layer.at(p.x0, y);
+    fill_row(layer.label + i, p.label, std::size_t(n));
     fill_row(layer.covered + i, std::uint8_t(1), std::size_t(n));
     std::uint8_t* o = layer.rgb + 3 * i;
     if (first) bilinear_bytes(o, a, a, c, c, 3, w00, w10, w01, w11);
@@ -163,6 +123,43 @@ void draw_bilinear(const bs::Block& b, const Placement& p, const RgbImage& src, 
 }
 
 }  // namespace
+
+bool place_block(const bs::Block& b, const RgbImage& src, std::uint8_t motion_model, const SourceParams& sp,
+                 Resampling resampling, int width, int height, PlacedBlock& p) {
+  if (b.x >= src.width || b.y >= src.height || b.size_log2 > 8) return false;
+  std::int32_t dx = 0, dy = 0;
+  if (!block_displacement(b, src.width, src.height, motion_model, sp, dx, dy)) return false;
+  std::int64_t wx = 0, wy = 0;
+  int ex = 0, ey = 0;
+  split(dx, wx, ex);
+  split(dy, wy, ey);
+  // The destination clipped to the frame, in 64 bits: a stream may carry
+  // displacements far outside it.
+  const std::int64_t size = std::int64_t(1) << b.size_log2;
+  const std::int64_t x0 = std::max<std::int64_t>(b.x + wx, 0), y0 = std::max<std::int64_t>(b.y + wy, 0);
+  const std::int64_t x1 = std::min<std::int64_t>(std::min<std::int64_t>(b.x + size, src.width) + wx, width);
+  const std::int64_t y1 = std::min<std::int64_t>(std::min<std::int64_t>(b.y + size, src.height) + wy, height);
+  if (x0 >= x1 || y0 >= y1) return false;
+  p.x0 = std::int32_t(x0);
+  p.y0 = std::int32_t(y0);
+  p.x1 = std::int32_t(x1);
+  p.y1 = std::int32_t(y1);
+  p.dx = std::int32_t(wx);
+  p.dy = std::int32_t(wy);
+  p.ex = std::int8_t(ex);
+  p.ey = std::int8_t(ey);
+  p.source = b.source;
+  p.bilinear = resampling == Resampling::bilinear && (ex != 0 || ey != 0);
+  p.label = b.disparity;
+  return true;
+}
+
+void draw_placed(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
+  if (p.bilinear)
+    draw_bilinear(p, y_lo, y_hi, src, layer);
+  else
+    draw_nearest(p, y_lo, y_hi, src, layer);
+}
 
 FrameParams arc_params(std::uint32_t t) {
   FrameParams f;
@@ -219,17 +216,13 @@ void move_blocks(const bs::Face& face, std::span<const RgbImage* const> sources,
   for (int s = 0; s < canvas.sources(); ++s) layers[s] = canvas.pointers(s);
   for (const bs::Block& b : face.blocks) {
     if (only_source >= 0 && b.source != only_source) continue;
-    if (b.source >= sources.size() || b.source >= canvas.sources() || b.size_log2 > 8) continue;
+    if (b.source >= sources.size() || b.source >= canvas.sources()) continue;
     const RgbImage& src = *sources[b.source];
-    if (b.x >= src.width || b.y >= src.height) continue;
-    const SourceParams& sp = params.sources[b.source];
-    Placement p;
-    if (!place(b, src, face.motion_model, sp, p)) continue;
-    const LayerPointers& layer = layers[b.source];
-    if (resampling == Resampling::bilinear && (p.ex != 0 || p.ey != 0))
-      draw_bilinear(b, p, src, layer, canvas);
-    else
-      draw_nearest(b, p, src, layer, canvas);
+    PlacedBlock p;
+    if (!place_block(b, src, face.motion_model, params.sources[b.source], resampling, canvas.width(),
+                     canvas.height(), p))
+      continue;
+    draw_placed(p, p.y0, p.y1, src, layers[b.source]);
   }
 }
 

@@ -44,6 +44,28 @@ FrameParams face_params(const bs::Face& face, std::uint32_t t, const std::vector
 bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t motion_model,
                         const SourceParams& params, std::int32_t& dx, std::int32_t& dy);
 
+// A block where it lands at a frame's parameters: its destination, clipped to
+// the frame and never empty, and how its pixels are sampled.
+struct PlacedBlock {
+  std::int32_t x0, y0, x1, y1;  // destination rectangle [x0, x1) x [y0, y1)
+  std::int32_t dx, dy;          // whole-pixel displacement: dest (x, y) reads source (x - dx, y - dy)
+  std::int8_t ex, ey;           // the rest, 1/16 px, in [-8, 7]
+  std::uint8_t source;
+  bool bilinear;  // resampled (bilinear mode and a fractional rest)
+  std::uint16_t label;
+};
+
+// False when block `b` (of `src`) is not drawn: behind the camera, or landing
+// outside the width x height frame.
+bool place_block(const bs::Block& b, const RgbImage& src, std::uint8_t motion_model,
+                 const SourceParams& params, Resampling resampling, int width, int height,
+                 PlacedBlock& placed);
+
+// Draws rows [y_lo, y_hi) of a placed block (within its rectangle) into
+// its source's layer.
+void draw_placed(const PlacedBlock& placed, int y_lo, int y_hi, const RgbImage& src,
+                 const LayerPointers& layer);
+
 // Draws every block into its source's layer; blocks naming a source outside
 // `sources` are skipped (the parser rejects such streams first). With
 // `only_source` >= 0, only that source's blocks: each layer depends only on

@@ -21,20 +21,19 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   canvas.reset(sources[0]->width, sources[0]->height, layers);
   WorkerPool& pool = scratch.pool;
   pool.resize(options.threads);
-  // One layer per part; then the merge in bands of rows. Both are split so
-  // that no two parts write the same bytes.
-  pool.run(std::size_t(layers),
-           [&](std::size_t s) { move_blocks(face, sources, params, options.resampling, canvas, int(s)); });
   std::uint32_t weights[kMaxSources];
   for (int s = 0; s < kMaxSources; ++s) weights[s] = params.sources[s].weight;
   canvas.prepare_output(out);
-  constexpr int kMaxBands = 64;
-  const int bands = std::min(pool.threads(), kMaxBands), height = canvas.height();
-  std::size_t uncovered[kMaxBands] = {};
-  pool.run(std::size_t(bands), [&](std::size_t k) {
-    const int y0 = int(std::int64_t(height) * std::int64_t(k) / bands);
-    const int y1 = int(std::int64_t(height) * std::int64_t(k + 1) / bands);
-    uncovered[k] = canvas.resolve_rows(weights, out, y0, y1);
+  // The frame in bands of rows, each drawn and merged while it is in cache,
+  // by any thread: bands write disjoint rows.
+  BlockBins& bins = scratch.bins;
+  bins.build(face, sources, params, options.resampling, canvas);
+  std::vector<std::size_t>& uncovered = scratch.uncovered_per_band;
+  uncovered.assign(std::size_t(bins.bands()), 0);
+  pool.run(std::size_t(bins.bands()), [&](std::size_t k) {
+    const int band = int(k);
+    bins.draw_band(band, sources.first(std::size_t(layers)), canvas);
+    uncovered[k] = canvas.resolve_rows(weights, out, bins.band_top(band), bins.band_bottom(band));
   });
   stats.uncovered = 0;
   for (std::size_t u : uncovered) stats.uncovered += u;

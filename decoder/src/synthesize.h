@@ -4,7 +4,9 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
+#include "block_bins.h"
 #include "block_mover.h"
 #include "canvas.h"
 #include "hole_fill.h"
@@ -29,6 +31,8 @@ struct SynthesisStats {
 struct SynthesisScratch {
   Canvas canvas;
   FillScratch fill;
+  BlockBins bins;
+  std::vector<std::size_t> uncovered_per_band;
   WorkerPool pool;
 };
 

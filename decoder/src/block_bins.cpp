@@ -1,0 +1,72 @@
+#include "block_bins.h"
+
+#include <algorithm>
+
+namespace mm::dec {
+
+void BlockBins::build(const bs::Face& face, std::span<const RgbImage* const> sources,
+                      const FrameParams& params, Resampling resampling, const Canvas& canvas) {
+  height_ = canvas.height();
+  bands_ = (height_ + kBandHeight - 1) / kBandHeight;
+  placed_.clear();
+  band_start_.assign(std::size_t(bands_) + 1, 0);
+  for (const bs::Block& b : face.blocks) {
+    if (b.source >= sources.size() || b.source >= canvas.sources()) continue;
+    PlacedBlock p;
+    if (!place_block(b, *sources[b.source], face.motion_model, params.sources[b.source], resampling,
+                     canvas.width(), canvas.height(), p))
+      continue;
+    placed_.push_back(p);
+    // Counted in the entry after each band it touches; the prefix sum below
+    // turns counts into starts.
+    for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band) ++band_start_[band + 1];
+  }
+  for (int band = 0; band < bands_; ++band) band_start_[band + 1] += band_start_[band];
+  members_.resize(band_start_[bands_]);
+  // A second pass in list order keeps each band's members in list order.
+  std::vector<std::uint32_t>& next = fill_position_;
+  next.assign(band_start_.begin(), band_start_.end() - 1);
+  for (std::uint32_t k = 0; k < placed_.size(); ++k) {
+    const PlacedBlock& p = placed_[k];
+    for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band) members_[next[band]++] = p;
+  }
+}
+
+namespace {
+
+// Asks for the source rows a placed block will read in rows [y_lo, y_hi), a
+// few blocks ahead of drawing it. Blocks come in priority order, not by
+// position, so each reads rows the hardware prefetcher cannot predict; with
+// the requests in flight together, the misses overlap instead of queueing.
+void prefetch_source(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src) {
+  const std::size_t row_bytes = 3 * std::size_t(p.x1 - p.x0);
+  for (int y = y_lo; y < y_hi; ++y) {
+    const std::uint8_t* row = src.at(p.x0 - p.dx, y - p.dy);
+    __builtin_prefetch(row);
+    __builtin_prefetch(row + row_bytes - 1);
+  }
+}
+
+}  // namespace
+
+void BlockBins::draw_band(int band, std::span<const RgbImage* const> sources, Canvas& canvas) const {
+  LayerPointers layers[kMaxSources];
+  for (int s = 0; s < canvas.sources(); ++s) layers[s] = canvas.pointers(s);
+  const int top = band_top(band), bottom = band_bottom(band);
+  constexpr std::uint32_t kAhead = 8;
+  const std::uint32_t begin = band_start_[band], end = band_start_[band + 1];
+  for (std::uint32_t m = begin; m < std::min(begin + kAhead, end); ++m) {
+    const PlacedBlock& p = members_[m];
+    prefetch_source(p, std::max(p.y0, top), std::min(p.y1, bottom), *sources[p.source]);
+  }
+  for (std::uint32_t m = begin; m < end; ++m) {
+    if (m + kAhead < end) {
+      const PlacedBlock& ahead = members_[m + kAhead];
+      prefetch_source(ahead, std::max(ahead.y0, top), std::min(ahead.y1, bottom), *sources[ahead.source]);
+    }
+    const PlacedBlock& p = members_[m];
+    draw_placed(p, std::max(p.y0, top), std::min(p.y1, bottom), *sources[p.source], layers[p.source]);
+  }
+}
+
+}  // namespace mm::dec
