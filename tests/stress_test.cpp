@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <new>
 #include <numbers>
 #include <tuple>
@@ -267,6 +268,36 @@ TEST(Stress, TOutsideZeroToOneIsRejected) {
   }
 }
 
+// A sequence of museum renders along `camera`, encoded.
+std::vector<std::uint8_t> encode_museum(std::size_t frames, mm::scene::RenderSettings render,
+                                        const std::function<mm::Camera(std::size_t)>& camera,
+                                        const mm::enc::SequenceSettings& settings,
+                                        mm::enc::SequenceStats& stats) {
+  mm::enc::FrameSource src;
+  src.frame_count = frames;
+  src.width = render.width;
+  src.height = render.height;
+  src.camera = camera;
+  src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
+    auto f = mm::scene::render_museum(camera(i), render);
+    c = std::move(f.color);
+    d = std::move(f.depth);
+  };
+  return mm::enc::encode_sequence(src, settings, stats);
+}
+
+// mmdec_open with the default settings; null (and a failure) if it fails.
+MmdecContext* open_whole(const std::vector<std::uint8_t>& bytes) {
+  MmdecSettings s;
+  mmdec_default_settings(&s);
+  MmdecContext* c = nullptr;
+  if (mmdec_open(&c, bytes.data(), bytes.size(), &s) != 0) {
+    ADD_FAILURE() << mmdec_last_error(c);
+    mmdec_close(&c);
+  }
+  return c;
+}
+
 TEST(Stress, Frame10000DecodesAsFrame10) {
   // A slow sway whose camera repeats every 9990 frames; keyframes every 9.
   // Frame 10,000 has frame 10's camera and keyframes, so any drift (in t, in
@@ -277,25 +308,13 @@ TEST(Stress, Frame10000DecodesAsFrame10) {
     mm::Camera c = camera_at({0.5 * std::sin(2 * std::numbers::pi * s), 1.5, 1.5}, 60, kW, kH);
     return c;
   };
-  mm::enc::FrameSource src;
-  src.frame_count = kFrames;
-  src.width = kW;
-  src.height = kH;
-  src.camera = camera;
-  src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
-    auto f = mm::scene::render_museum(camera(i), {kW, kH, 1, 1});
-    c = std::move(f.color);
-    d = std::move(f.depth);
-  };
   mm::enc::SequenceSettings settings;
   settings.keyint = 9;
   settings.keyframe.zstd_level = 3;
   mm::enc::SequenceStats stats;
-  const auto bytes = mm::enc::encode_sequence(src, settings, stats);
-  MmdecSettings s;
-  mmdec_default_settings(&s);
-  MmdecContext* c = nullptr;
-  ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
+  const auto bytes = encode_museum(kFrames, {kW, kH, 1, 1}, camera, settings, stats);
+  MmdecContext* c = open_whole(bytes);
+  ASSERT_NE(c, nullptr);
   auto decode = [&](std::uint32_t i) {
     MmdecPicture p;
     EXPECT_EQ(mmdec_decode_frame(c, i, &p), 0) << mmdec_last_error(c);
@@ -316,24 +335,12 @@ TEST(Stress, OneByOneFramesEncodeAndDecode) {
   // (it is a blend of their one pixel, or a copy of one).
   constexpr int kFrames = 9;
   auto camera = [](std::size_t i) { return camera_at({-0.3 + 0.05 * double(i), 1.5, 1.5}, 60, 1, 1); };
-  std::vector<mm::RgbImage> colour;
-  mm::enc::FrameSource src;
-  src.frame_count = kFrames;
-  src.width = src.height = 1;
-  src.camera = camera;
-  src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
-    auto f = mm::scene::render_museum(camera(i), {1, 1, 1, 0});
-    c = std::move(f.color);
-    d = std::move(f.depth);
-  };
   mm::enc::SequenceSettings settings;
   settings.keyint = 4;
   mm::enc::SequenceStats stats;
-  const auto bytes = mm::enc::encode_sequence(src, settings, stats);
-  MmdecSettings s;
-  mmdec_default_settings(&s);
-  MmdecContext* c = nullptr;
-  ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
+  const auto bytes = encode_museum(kFrames, {1, 1, 1, 0}, camera, settings, stats);
+  MmdecContext* c = open_whole(bytes);
+  ASSERT_NE(c, nullptr);
   std::vector<std::array<std::uint8_t, 3>> got(kFrames);
   for (int i = 0; i < kFrames; ++i) {
     MmdecPicture p;
