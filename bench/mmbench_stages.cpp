@@ -29,6 +29,7 @@ StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* cons
   const std::span<const RgbImage* const> srcs(sources, 2);
   dec::Canvas canvas;
   dec::BlockBins bins;
+  dec::WorkerPool pool;  // one thread
   dec::FillScratch fill;
   RgbImage out;
   std::vector<double> reset, draw, merge, holes_fill;
@@ -43,7 +44,7 @@ StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* cons
       // As synthesize() does it: placed and sorted into bands, then each
       // band drawn and merged in turn; "draw" includes the placing.
       c = thread_cpu_ms();
-      bins.build(encoding.face, srcs, p, mode, canvas);
+      bins.build(encoding.face, srcs, p, mode, canvas, pool);
       t[1] += thread_cpu_ms() - c;
       const std::uint32_t weights[3] = {p.sources[0].weight, p.sources[1].weight, 0};
       canvas.prepare_output(out);

@@ -282,3 +282,66 @@ TEST(Synthesis, BlocksFarOutsideTheFrameAreClippedSafely) {
 }
 
 }  // namespace
+
+namespace {
+
+// The whole list drawn in order into whole-frame layers, merged and filled:
+// the spec's formulation of 5.3-5.4, against which the decoder's banded,
+// threaded drawing is checked.
+mm::RgbImage synthesize_whole_frame(const mm::bs::Face& face, std::span<const mm::RgbImage* const> sources,
+                                    const mm::dec::FrameParams& params, mm::dec::Resampling mode) {
+  mm::dec::Canvas canvas;
+  canvas.reset(sources[0]->width, sources[0]->height, int(sources.size()));
+  mm::dec::move_blocks(face, sources, params, mode, canvas);
+  std::uint32_t weights[3];
+  for (int s = 0; s < 3; ++s) weights[s] = params.sources[s].weight;
+  mm::RgbImage out;
+  if (canvas.resolve(weights, out) > 0) mm::dec::fill_holes(out, canvas.coverage(), canvas.labels());
+  return out;
+}
+
+}  // namespace
+
+// Blocks of every size, overlapping across band boundaries, some far out of
+// the frame, from two or three sources: the decoder's bands and threads must
+// give the bytes of drawing the whole list in order.
+TEST(Synthesis, BandsAndThreadsEqualDrawingTheWholeListInOrder) {
+  std::mt19937 rng(2024);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int w = 1 + int(rng() % 90), h = 1 + int(rng() % 70);
+    const int source_count = 2 + int(rng() % 2);
+    std::vector<mm::RgbImage> images;
+    for (int s = 0; s < source_count; ++s) {
+      images.emplace_back(w, h);
+      for (auto& v : images.back().pixels) v = std::uint8_t(rng());
+    }
+    const mm::RgbImage* sources[3] = {&images[0], &images[1], source_count > 2 ? &images[2] : nullptr};
+    mm::bs::Face face;
+    face.source_count = std::uint8_t(source_count);
+    const int blocks = int(rng() % 300);
+    for (int k = 0; k < blocks; ++k) {
+      const int log2 = int(rng() % 6);
+      const int far = rng() % 20 == 0 ? 4096 : 1;
+      face.blocks.push_back(block(int(rng() % unsigned(w)), int(rng() % unsigned(h)), log2,
+                                  int(rng() % unsigned(source_count)), (int(rng() % 801) - 400) * far,
+                                  (int(rng() % 801) - 400) * far, std::uint16_t(rng() % 3000)));
+    }
+    const mm::dec::FrameParams params = mm::dec::face_params(
+        face, std::uint32_t(rng() % 65536), nullptr, source_count > 2 ? std::uint32_t(rng() % 20000) : 0);
+    const std::span<const mm::RgbImage* const> srcs(sources, std::size_t(source_count));
+    for (const auto mode : {mm::dec::Resampling::nearest, mm::dec::Resampling::bilinear}) {
+      const mm::RgbImage expected = synthesize_whole_frame(face, srcs, params, mode);
+      for (int threads : {1, 2, 3}) {
+        mm::dec::SynthesisScratch scratch;
+        mm::dec::SynthesisOptions options;
+        options.resampling = mode;
+        options.threads = threads;
+        mm::RgbImage out;
+        mm::dec::synthesize(face, srcs, params, options, scratch, out);
+        if (face.blocks.empty()) continue;  // a copy of source 0, by definition
+        ASSERT_EQ(out.pixels, expected.pixels)
+            << "trial " << trial << ", " << w << "x" << h << ", threads " << threads;
+      }
+    }
+  }
+}

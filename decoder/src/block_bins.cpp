@@ -5,31 +5,51 @@
 namespace mm::dec {
 
 void BlockBins::build(const bs::Face& face, std::span<const RgbImage* const> sources,
-                      const FrameParams& params, Resampling resampling, const Canvas& canvas) {
+                      const FrameParams& params, Resampling resampling, const Canvas& canvas,
+                      WorkerPool& pool) {
   height_ = canvas.height();
   bands_ = (height_ + kBandHeight - 1) / kBandHeight;
-  placed_.clear();
-  band_start_.assign(std::size_t(bands_) + 1, 0);
-  for (const bs::Block& b : face.blocks) {
-    if (b.source >= sources.size() || b.source >= canvas.sources()) continue;
-    PlacedBlock p;
-    if (!place_block(b, *sources[b.source], face.motion_model, params.sources[b.source], resampling,
-                     canvas.width(), canvas.height(), p))
-      continue;
-    placed_.push_back(p);
-    // Counted in the entry after each band it touches; the prefix sum below
-    // turns counts into starts.
-    for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band) ++band_start_[band + 1];
+  const std::size_t bands = std::size_t(bands_);
+  // The list in consecutive chunks, one per thread: each places its blocks
+  // and counts them per band; a band's members are then laid out chunk by
+  // chunk, which is list order.
+  const std::size_t chunks = std::size_t(pool.threads());
+  chunks_.resize(chunks);
+  const std::size_t total = face.blocks.size();
+  pool.run(chunks, [&](std::size_t c) {
+    Chunk& chunk = chunks_[c];
+    chunk.placed.clear();
+    chunk.count.assign(bands, 0);
+    const std::size_t first = total * c / chunks, last = total * (c + 1) / chunks;
+    for (std::size_t k = first; k < last; ++k) {
+      const bs::Block& b = face.blocks[k];
+      if (b.source >= sources.size() || b.source >= canvas.sources()) continue;
+      PlacedBlock p;
+      if (!place_block(b, *sources[b.source], face.motion_model, params.sources[b.source], resampling,
+                       canvas.width(), canvas.height(), p))
+        continue;
+      chunk.placed.push_back(p);
+      for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band) ++chunk.count[band];
+    }
+  });
+  band_start_.assign(bands + 1, 0);
+  std::uint32_t at = 0;
+  for (std::size_t band = 0; band < bands; ++band) {
+    band_start_[band] = at;
+    for (Chunk& chunk : chunks_) {
+      const std::uint32_t n = chunk.count[band];
+      chunk.count[band] = at;  // from here on: where the chunk's next member of the band goes
+      at += n;
+    }
   }
-  for (int band = 0; band < bands_; ++band) band_start_[band + 1] += band_start_[band];
-  members_.resize(band_start_[bands_]);
-  // A second pass in list order keeps each band's members in list order.
-  std::vector<std::uint32_t>& next = fill_position_;
-  next.assign(band_start_.begin(), band_start_.end() - 1);
-  for (std::uint32_t k = 0; k < placed_.size(); ++k) {
-    const PlacedBlock& p = placed_[k];
-    for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band) members_[next[band]++] = p;
-  }
+  band_start_[bands] = at;
+  members_.resize(at);
+  pool.run(chunks, [&](std::size_t c) {
+    Chunk& chunk = chunks_[c];
+    for (const PlacedBlock& p : chunk.placed)
+      for (int band = p.y0 / kBandHeight; band <= (p.y1 - 1) / kBandHeight; ++band)
+        members_[chunk.count[band]++] = p;
+  });
 }
 
 namespace {

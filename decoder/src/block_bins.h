@@ -12,15 +12,17 @@
 #include <vector>
 
 #include "block_mover.h"
+#include "worker_pool.h"
 
 namespace mm::dec {
 
 class BlockBins {
  public:
   // Places every drawable block of `face` on the canvas's frame and sorts
-  // them into bands. Keeps its memory between frames.
+  // them into bands, with the pool's threads; the result does not depend on
+  // their number. Keeps its memory between frames.
   void build(const bs::Face& face, std::span<const RgbImage* const> sources, const FrameParams& params,
-             Resampling resampling, const Canvas& canvas);
+             Resampling resampling, const Canvas& canvas, WorkerPool& pool);
 
   int bands() const { return bands_; }
   int band_top(int band) const { return band * kBandHeight; }
@@ -35,12 +37,15 @@ class BlockBins {
   static constexpr int kBandHeight = 16;
 
   int height_ = 0, bands_ = 0;
-  std::vector<PlacedBlock> placed_;
+  struct Chunk {
+    std::vector<PlacedBlock> placed;   // a consecutive part of the list, placed
+    std::vector<std::uint32_t> count;  // per band: its members, then where the next goes
+  };
+  std::vector<Chunk> chunks_;
   std::vector<std::uint32_t> band_start_;  // bands_ + 1 offsets into members_
   // Copies of the placed blocks, by band, in list order: a band reads its
-  // blocks in sequence rather than gathering them from all over placed_.
+  // blocks in sequence rather than gathering them from all over the list.
   std::vector<PlacedBlock> members_;
-  std::vector<std::uint32_t> fill_position_;
 };
 
 }  // namespace mm::dec

@@ -27,7 +27,7 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   // The frame in bands of rows, each drawn and merged while it is in cache,
   // by any thread: bands write disjoint rows.
   BlockBins& bins = scratch.bins;
-  bins.build(face, sources, params, options.resampling, canvas);
+  bins.build(face, sources, params, options.resampling, canvas, pool);
   std::vector<std::size_t>& uncovered = scratch.uncovered_per_band;
   uncovered.assign(std::size_t(bins.bands()), 0);
   pool.run(std::size_t(bins.bands()), [&](std::size_t k) {
