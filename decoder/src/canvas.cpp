@@ -5,6 +5,11 @@
 namespace mm::dec {
 
 void Canvas::reset(int width, int height, int sources) {
+  size(width, height, sources);
+  clear_rows(0, height);
+}
+
+void Canvas::size(int width, int height, int sources) {
   width_ = width;
   height_ = height;
   sources_ = sources;
@@ -15,10 +20,16 @@ void Canvas::reset(int width, int height, int sources) {
     Layer& l = layers_[s];
     l.rgb.resize(n * 3);
     l.label.resize(n);
-    l.covered.assign(n, 0);
+    l.covered.resize(n);
   }
   coverage_.resize(n);
   labels_.resize(n);
+}
+
+void Canvas::clear_rows(int y0, int y1) {
+  const std::size_t w = std::size_t(width_);
+  for (int s = 0; s < sources_; ++s)
+    std::memset(layers_[s].covered.data() + std::size_t(y0) * w, 0, std::size_t(y1 - y0) * w);
 }
 
 std::size_t Canvas::resolve(const std::uint32_t* weights, RgbImage& out) {

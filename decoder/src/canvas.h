@@ -45,6 +45,10 @@ struct LayerPointers {
 class Canvas {
  public:
   void reset(int width, int height, int sources);
+  // reset() in parts: size the layers (their coverage undefined), then
+  // clear the coverage of bands of rows [y0, y1), from any threads.
+  void size(int width, int height, int sources);
+  void clear_rows(int y0, int y1);
   int width() const { return width_; }
   int height() const { return height_; }
   int sources() const { return sources_; }

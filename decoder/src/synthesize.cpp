@@ -18,7 +18,7 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   }
   Canvas& canvas = scratch.canvas;
   const int layers = int(std::min<std::size_t>(sources.size(), kMaxSources));
-  canvas.reset(sources[0]->width, sources[0]->height, layers);
+  canvas.size(sources[0]->width, sources[0]->height, layers);
   WorkerPool& pool = scratch.pool;
   pool.resize(options.threads);
   std::uint32_t weights[kMaxSources];
@@ -32,6 +32,7 @@ SynthesisStats synthesize(const bs::Face& face, std::span<const RgbImage* const>
   uncovered.assign(std::size_t(bins.bands()), 0);
   pool.run(std::size_t(bins.bands()), [&](std::size_t k) {
     const int band = int(k);
+    canvas.clear_rows(bins.band_top(band), bins.band_bottom(band));
     bins.draw_band(band, sources.first(std::size_t(layers)), canvas);
     uncovered[k] = canvas.resolve_rows(weights, out, bins.band_top(band), bins.band_bottom(band));
   });
