@@ -2,7 +2,8 @@
  * A C99 program that uses the installed decoder library the way a player
  * would: only <mmdec/mmdec.h>. It decodes every frame of a stream and prints
  * "<md5>  <frame>" lines, the format of conformance/md5/NAME.md5 (the MD5 of
- * each frame's RGB bytes, rows top to bottom, no padding).
+ * each frame's RGB bytes, rows top to bottom, no padding; R, G, B, A for a
+ * stream with alpha, asked for with output_alpha).
  *
  *   decode_md5 STREAM     MD5 lines on stdout; on a bad stream, the
  *                         library's error on stderr and exit status 1
@@ -157,6 +158,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   mmdec_default_settings(&settings);
+  settings.output_alpha = 1; /* sprites: RGBA pictures, as their MD5s are */
   r = mmdec_open(&ctx, data, size, &settings);
   free(data); /* the library keeps its own copy */
   if (r < 0) {
@@ -176,7 +178,8 @@ int main(int argc, char** argv) {
       mmdec_close(&ctx);
       return 1;
     }
-    if (pic.format != MMDEC_PIXEL_RGB24 || pic.width != info.width || pic.height != info.height) {
+    if (pic.format != (info.has_alpha ? MMDEC_PIXEL_RGBA32 : MMDEC_PIXEL_RGB24) || pic.width != info.width ||
+        pic.height != info.height) {
       fprintf(stderr, "frame %u: unexpected picture format or size\n", (unsigned)i);
       mmdec_picture_unref(&pic);
       mmdec_close(&ctx);
@@ -184,7 +187,7 @@ int main(int argc, char** argv) {
     }
     md5_init(&md5);
     for (y = 0; y < pic.height; y++)
-      md5_update(&md5, pic.data + (ptrdiff_t)y * pic.stride, (size_t)pic.width * 3);
+      md5_update(&md5, pic.data + (ptrdiff_t)y * pic.stride, (size_t)pic.width * (info.has_alpha ? 4 : 3));
     md5_hex(&md5, hex);
     printf("%s  %u\n", hex, (unsigned)i);
     mmdec_picture_unref(&pic);
