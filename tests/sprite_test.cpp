@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "mm/enc/metrics.h"
 #include "mm/enc/sequence_encoder.h"
@@ -215,6 +217,46 @@ TEST(Sprite, WithoutOutputAlphaPicturesAreTheSpriteOverBlack) {
   }
   mmdec_close(&rgb);
   mmdec_close(&rgba);
+}
+
+// The caller's buffers: rows of exactly 4 * width bytes written, the
+// padding of a wider stride left alone; the same pixels as the library's.
+TEST(Sprite, AllocatorGetsRgbaRowsOfFourBytesAPixel) {
+  std::vector<std::uint8_t> bytes;
+  run(mm::scene::PathKind::slide, false, &bytes);
+  struct Buffers {
+    static int alloc(MmdecPicture* p, void*) {
+      p->stride = std::ptrdiff_t((4 * p->width + 63) / 64 * 64 + 64);
+      p->data = static_cast<std::uint8_t*>(std::aligned_alloc(64, std::size_t(p->stride) * p->height));
+      std::memset(p->data, 0xAB, std::size_t(p->stride) * p->height);
+      return 0;
+    }
+    static void release(MmdecPicture* p, void*) { std::free(p->data); }
+  };
+  MmdecSettings ds;
+  mmdec_default_settings(&ds);
+  ds.output_alpha = 1;
+  MmdecContext* own = nullptr;
+  ASSERT_EQ(mmdec_open(&own, bytes.data(), bytes.size(), &ds), 0);
+  ds.allocator.alloc_picture = Buffers::alloc;
+  ds.allocator.release_picture = Buffers::release;
+  MmdecContext* theirs = nullptr;
+  ASSERT_EQ(mmdec_open(&theirs, bytes.data(), bytes.size(), &ds), 0);
+  for (std::uint32_t i : {0u, 5u}) {
+    MmdecPicture a, b;
+    ASSERT_EQ(mmdec_decode_frame(own, i, &a), 0);
+    ASSERT_EQ(mmdec_decode_frame(theirs, i, &b), 0);
+    ASSERT_EQ(b.format, MMDEC_PIXEL_RGBA32);
+    for (std::uint32_t y = 0; y < b.height; ++y) {
+      const std::uint8_t* row = b.data + std::ptrdiff_t(y) * b.stride;
+      EXPECT_EQ(std::memcmp(row, a.data + std::ptrdiff_t(y) * a.stride, 4 * std::size_t(b.width)), 0);
+      EXPECT_EQ(row[4 * b.width], 0xAB) << "row " << y << ": the padding was written";
+    }
+    mmdec_picture_unref(&a);
+    mmdec_picture_unref(&b);
+  }
+  mmdec_close(&own);
+  mmdec_close(&theirs);
 }
 
 TEST(Sprite, StreamsWithoutAlphaStayVersionOneZero) {
