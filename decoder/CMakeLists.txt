@@ -21,6 +21,7 @@ add_library(mm_decoder STATIC
   src/merge_two_sse41.cpp
   src/mmdec_api.cpp
   src/mmdec_stream_api.cpp
+  src/picture_pool.cpp
   src/picture_ref.cpp
   src/stream_decoder.cpp
   src/stream_session.cpp

@@ -356,6 +356,42 @@ TEST(StreamingApi, PicturesOutliveTheContextAndAreReferenceCounted) {
   EXPECT_EQ(mmdec_picture_ref(&extra, &empty), MMDEC_ERR(EINVAL));
 }
 
+// A released picture's buffer serves the next picture (no allocation per
+// frame in steady state), but never one that is still held: held pictures
+// keep their pixels while later frames are decoded, before and after close.
+TEST(StreamingApi, ReleasedBuffersAreReusedAndHeldOnesNever) {
+  const Bytes& b = museum_stream();
+  MmdecSettings s = mm::testing::default_settings();
+  MmdecContext* c = nullptr;
+  ASSERT_EQ(mmdec_open(&c, b.data(), b.size(), &s), 0);
+  const auto& whole = museum_whole().pictures;
+  MmdecPicture first;
+  ASSERT_EQ(mmdec_decode_frame(c, 1, &first), 0);
+  const std::uint8_t* reused = first.data;
+  mmdec_picture_unref(&first);
+  std::vector<MmdecPicture> held(6);
+  for (std::uint32_t i = 0; i < held.size(); ++i) {
+    ASSERT_EQ(mmdec_decode_frame(c, i + 2, &held[i]), 0);
+    if (i == 0) {
+      EXPECT_EQ(held[i].data, reused) << "the released buffer serves the next picture";
+    }
+    for (std::uint32_t j = 0; j < i; ++j) EXPECT_NE(held[i].data, held[j].data) << i << " and " << j;
+  }
+  for (std::uint32_t i = 0; i < held.size(); ++i)
+    EXPECT_TRUE(mm::testing::rows_of(held[i]) == whole[i + 2].rows) << "held frame " << i + 2;
+  // Released in any order, then served again: still the right pixels.
+  for (std::size_t i = 0; i < held.size(); i += 2) mmdec_picture_unref(&held[i]);
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    ASSERT_EQ(mmdec_decode_frame(c, 10 + i, &held[2 * i]), 0);
+    EXPECT_TRUE(mm::testing::rows_of(held[2 * i]) == whole[10 + i].rows) << "frame " << 10 + i;
+  }
+  mmdec_close(&c);
+  for (std::size_t i = 1; i < held.size(); i += 2)
+    EXPECT_TRUE(mm::testing::rows_of(held[i]) == whole[i + 2].rows)
+        << "held frame " << i + 2 << " after close";
+  for (auto& p : held) mmdec_picture_unref(&p);  // after close: the pool outlives the context
+}
+
 TEST(StreamingApi, MmdecOpenContextsGivePicturesInOrderTooAndTakeNoData) {
   const Bytes& b = museum_stream();
   MmdecSettings s = mm::testing::default_settings();

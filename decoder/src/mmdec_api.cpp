@@ -42,7 +42,7 @@ int hand_out(MmdecContext* c, mm::RgbImage&& img, std::uint32_t frame_index, Mmd
   MmdecPicture p;
   std::string why;
   const int rc = mm::dec::api::make_picture(std::move(img), c->allocator, frame_index, {}, p, why,
-                                            mm::dec::api::picture_alpha(c));
+                                            mm::dec::api::picture_alpha(c), c->pool);
   if (rc < 0) {
     if (!why.empty()) c->fail(std::move(why));
     return rc;
@@ -119,9 +119,10 @@ int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPicture* out)
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, mm::dec::api::kPictureV1Size);
   return guarded(c, "mmdec_decode_frame", [&] {
-    mm::RgbImage img;
+    mm::RgbImage img = mm::dec::api::output_image(c);
     std::string why;
     const int rc = mm::dec::api::status_code(c, c->session.decode_frame(frame_index, img, why), why);
+    if (rc < 0) c->pool->give(std::move(img.pixels));
     return rc < 0 ? rc : hand_out(c, std::move(img), frame_index, out);
   });
 }
@@ -130,9 +131,10 @@ int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, mm::dec::api::kPictureV1Size);
   return guarded(c, "mmdec_synthesize", [&] {
-    mm::RgbImage img;
+    mm::RgbImage img = mm::dec::api::output_image(c);
     std::string why;
     const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, img, why), why);
+    if (rc < 0) c->pool->give(std::move(img.pixels));
     return rc < 0 ? rc : hand_out(c, std::move(img), UINT32_MAX, out);
   });
 }

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cerrno>
+#include <memory>
 #include <new>
 #include <string>
 #include <vector>
 
 #include "mmdec/mmdec.h"
+#include "picture_pool.h"
 #include "stream_session.h"
 
 struct MmdecContext {
@@ -30,6 +32,8 @@ struct MmdecContext {
   void* logger_cookie;
   void (*logger)(void*, int, const char*);
   bool output_alpha;  // RGBA32 pictures for streams with alpha
+  // Buffers of released pictures, for the next ones (pictures keep it alive).
+  std::shared_ptr<mm::dec::PicturePool> pool = std::make_shared<mm::dec::PicturePool>();
   std::string last_error;
   // A context whose open failed only answers mmdec_last_error(): its stream
   // was not (fully) validated, so nothing may be decoded from it.
@@ -76,6 +80,14 @@ int guarded(MmdecContext* c, const char* where, F&& f) {
 inline const std::vector<std::uint8_t>* picture_alpha(const MmdecContext* c) {
   const mm::bs::StreamScanner& records = c->session.records();
   return c->output_alpha && records.has_header() && records.header().alpha ? &c->session.alpha() : nullptr;
+}
+
+// The image a picture of `c` is decoded into: a pooled buffer of the
+// stream's frame size once that is known.
+inline mm::RgbImage output_image(MmdecContext* c) {
+  const mm::bs::StreamScanner& records = c->session.records();
+  if (!records.has_header()) return {};
+  return c->pool->take_image(int(records.header().width), int(records.header().height));
 }
 
 // Settings the library cannot use: an allocator with one callback only.

@@ -39,13 +39,16 @@ int mmdec_get_picture(MmdecContext* c, MmdecPicture* out) {
   if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
   std::memset(out, 0, sizeof *out);
   return guarded(c, "mmdec_get_picture", [&] {
-    mm::RgbImage img;
+    mm::RgbImage img = mm::dec::api::output_image(c);
     mm::dec::FrameSchedule::Entry which;
     std::string why;
     const int rc = status_code(c, c->session.peek_picture(img, which, why), why);
-    if (rc < 0) return rc;
+    if (rc < 0) {
+      c->pool->give(std::move(img.pixels));  // EAGAIN comes often: keep the buffer
+      return rc;
+    }
     const int made = mm::dec::api::make_picture(std::move(img), c->allocator, which.frame_index, which.props,
-                                                *out, why, mm::dec::api::picture_alpha(c));
+                                                *out, why, mm::dec::api::picture_alpha(c), c->pool);
     if (made < 0) {
       if (!why.empty()) c->fail(std::move(why));
       return made;  // the frame stays next

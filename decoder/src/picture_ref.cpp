@@ -13,9 +13,10 @@ namespace {
 
 struct PictureRef {
   std::atomic<int> refs{1};
-  RgbImage image;                 // the library's buffer: the pixels themselves
-  MmdecPicAllocator allocator{};  // the caller's buffer: who releases it, and
-  MmdecPicture allocated{};       // the fields as alloc_picture left them
+  RgbImage image;                     // the library's buffer: the pixels themselves
+  MmdecPicAllocator allocator{};      // the caller's buffer: who releases it, and
+  MmdecPicture allocated{};           // the fields as alloc_picture left them
+  std::shared_ptr<PicturePool> pool;  // where the library's buffer goes back
 };
 
 bool aligned(std::uintptr_t v) {
@@ -30,16 +31,18 @@ std::string size_text(const MmdecPicture& p) {
 
 int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
                  const PacketProps& props, MmdecPicture& out, std::string& error,
-                 const std::vector<std::uint8_t>* alpha) {
+                 const std::vector<std::uint8_t>* alpha, const std::shared_ptr<PicturePool>& pool) {
   // RGBA32: the pixels interleaved with alpha, in the image's own buffer.
   const std::size_t channels = alpha ? 4 : 3;
   if (alpha) {
-    std::vector<std::uint8_t> rgba(alpha->size() * 4);
+    std::vector<std::uint8_t> rgba =
+        pool ? pool->take(alpha->size() * 4) : std::vector<std::uint8_t>(alpha->size() * 4);
     for (std::size_t i = 0; i < alpha->size(); ++i) {
       std::copy_n(&image.pixels[3 * i], 3, &rgba[4 * i]);
       rgba[4 * i + 3] = (*alpha)[i];
     }
-    image.pixels = std::move(rgba);
+    std::swap(image.pixels, rgba);
+    if (pool) pool->give(std::move(rgba));
   }
   MmdecPicture pic;
   std::memset(&pic, 0, sizeof pic);
@@ -59,6 +62,7 @@ int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint
   }
   if (!allocator.alloc_picture) {
     ref->image = std::move(image);
+    ref->pool = pool;
     pic.data = ref->image.pixels.data();
     pic.stride = std::ptrdiff_t(row);
   } else {
@@ -82,6 +86,7 @@ int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint
       std::copy_n(image.pixels.data() + y * row, row, pic.data + std::ptrdiff_t(y) * pic.stride);
     ref->allocator = allocator;
     ref->allocated = pic;
+    if (pool) pool->give(std::move(image.pixels));
   }
   pic.ref = ref.release();
   out = pic;
@@ -100,6 +105,8 @@ void drop_reference(MmdecPicture& p) {
   if (ref && ref->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) {
     if (ref->allocator.release_picture)
       ref->allocator.release_picture(&ref->allocated, ref->allocator.cookie);
+    else if (ref->pool)
+      ref->pool->give(std::move(ref->image.pixels));
     delete ref;
   }
   std::memset(&p, 0, kPictureV1Size);

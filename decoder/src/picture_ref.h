@@ -6,12 +6,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "frame_schedule.h"
 #include "mm/image.h"
 #include "mmdec/mmdec.h"
+#include "picture_pool.h"
 
 namespace mm::dec::api {
 
@@ -24,9 +26,11 @@ inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, timestamp);
 // failure or its broken contract).
 // `alpha` (a stream with alpha, output_alpha set): width * height values
 // interleaved as an MMDEC_PIXEL_RGBA32 picture; null: RGB24.
+// Buffers come from and go back to `pool` when it is given.
 int make_picture(RgbImage&& image, const MmdecPicAllocator& allocator, std::uint32_t frame_index,
                  const PacketProps& props, MmdecPicture& out, std::string& error,
-                 const std::vector<std::uint8_t>* alpha = nullptr);
+                 const std::vector<std::uint8_t>* alpha = nullptr,
+                 const std::shared_ptr<PicturePool>& pool = nullptr);
 int add_reference(MmdecPicture& dst, const MmdecPicture& src);
 // Drops p's reference and clears the fields up to `ref`.
 void drop_reference(MmdecPicture& p);
