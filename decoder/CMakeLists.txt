@@ -28,7 +28,8 @@ add_library(mm_decoder STATIC
   src/synthesize.cpp
   src/worker_pool.cpp)
 target_include_directories(mm_decoder PUBLIC include src)
-target_compile_definitions(mm_decoder PRIVATE MMDEC_BUILDING)
+# mmdec_version() is the project's version; packaging/ copies these definitions.
+target_compile_definitions(mm_decoder PRIVATE MMDEC_BUILDING MMDEC_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(mm_decoder PUBLIC mm_bitstream mm_image Threads::Threads PRIVATE PkgConfig::DAV1D)
 set_target_properties(mm_decoder PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mm_project_warnings(mm_decoder)

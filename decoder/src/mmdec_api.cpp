@@ -56,7 +56,7 @@ int hand_out(MmdecContext* c, mm::RgbImage&& img, std::uint32_t frame_index, Mmd
 extern "C" {
 
 const char* mmdec_version(void) {
-  return "0.1.0";
+  return MMDEC_VERSION_STRING;
 }
 
 void mmdec_default_settings(MmdecSettings* s) {
