@@ -86,6 +86,11 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
   return q;
 }
 
+// Holes the shortest arc already has count as untrackable pixels, not as
+// content the arc lacks, up to this share of the frame; beyond it they are
+// motion too fast for even two frames, where a keyframe per frame is right.
+constexpr double kMostStructuralHoles = 0.05;
+
 bool still_from(const FrameSource& source, std::size_t k) {
   const Camera& c = source.camera(k);
   for (std::size_t f = k + 1; f < source.frame_count; ++f) {
@@ -179,16 +184,20 @@ KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& se
     // Longest acceptable arc from k: double while it holds, then bisect. An
     // arc is acceptable if its worst in-between meets the PSNR target, or,
     // where the scene keeps interpolation below that (fine point-sampled
-    // texture), if little is missing from its in-betweens (holes, which only
-    // a keyframe can fill) and it stays within psnr_drop of the shortest arc.
+    // texture, render noise), if it misses little more of its in-betweens
+    // than the shortest arc does (holes that grow with the arc, which only a
+    // keyframe can fill) and it stays within psnr_drop of the shortest arc.
+    // Holes the shortest arc has already (pixels no block can track, such as
+    // anti-aliased silhouettes against the sky) are no reason for a keyframe.
     double floor_psnr = -std::numeric_limits<double>::infinity();
+    double floor_holes = 0;
     auto fits = [&](std::size_t j, ArcEncoding& arc) {
       ++plan.arcs_tried;
       arc = encode_between(cache, source, k, j, settings);
       if (j == k + 1) return true;
       const ArcQuality q = judge(cache, arc, k, j, settings);
       return q.worst_psnr >= settings.psnr_target ||
-             (q.worst_holes <= settings.hole_limit && q.worst_psnr >= floor_psnr);
+             (q.worst_holes <= floor_holes + settings.hole_limit && q.worst_psnr >= floor_psnr);
     };
     const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
     std::size_t good = k + 1, bad = limit + 1;
@@ -197,7 +206,9 @@ KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& se
     if (good < limit) {
       trial = encode_between(cache, source, k, k + 2, settings);
       ++plan.arcs_tried;
-      floor_psnr = judge(cache, trial, k, k + 2, settings).worst_psnr - settings.psnr_drop;
+      const ArcQuality shortest = judge(cache, trial, k, k + 2, settings);
+      floor_psnr = shortest.worst_psnr - settings.psnr_drop;
+      floor_holes = std::min(shortest.worst_holes, kMostStructuralHoles);
     }
     for (std::size_t step = 2; good < limit; step *= 2) {
       const std::size_t j = std::min(limit, k + step);

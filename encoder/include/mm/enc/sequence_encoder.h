@@ -19,9 +19,10 @@ struct SequenceSettings {
   // fall short, at most max_keyint frames apart. An arc is long enough while
   // its worst in-between reaches psnr_target (dB); where the scene keeps
   // interpolation below that (fine point-sampled texture caps every method
-  // well below the keyframes), while at most hole_limit of any in-between is
-  // missing from both keyframes and it stays within psnr_drop dB of the
-  // shortest arc from the same keyframe.
+  // well below the keyframes), while any in-between misses at most
+  // hole_limit more of the frame than the shortest arc from the same
+  // keyframe does (holes that arc has are untrackable pixels, counted up to
+  // 5%) and it stays within psnr_drop dB of that arc.
   bool adaptive_keyframes = false;
   // With adaptive_keyframes: place them by rate and distortion instead (the
   // arc length with the lowest cost per frame at the keyframe codec's
