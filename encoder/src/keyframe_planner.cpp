@@ -102,6 +102,33 @@ bool still_from(const FrameSource& source, std::size_t k) {
   return true;
 }
 
+// The walk both searching planners share: from each keyframe k, `next_arc`
+// picks the next keyframe (after k, at most `last`) and returns it with its
+// arc; the walk stops at the last frame, or where the camera stays still to
+// the end (the rest is copies of the last keyframe).
+template <class NextArc>
+KeyframePlan walk_keyframes(const FrameSource& source, const std::function<void(std::size_t)>& progress,
+                            NextArc&& next_arc) {
+  KeyframePlan plan;
+  FrameCache cache(source);
+  const std::size_t last = source.frame_count - 1;
+  std::size_t k = 0;
+  plan.keys.push_back(0);
+  while (k < last) {
+    if (still_from(source, k)) {
+      plan.still_tail = true;
+      break;
+    }
+    ArcEncoding arc;
+    k = next_arc(cache, plan, k, last, arc);
+    plan.keys.push_back(k);
+    plan.arcs.push_back(std::move(arc));
+    cache.forget_before(k);
+    if (progress) progress(k);
+  }
+  return plan;
+}
+
 }  // namespace
 
 KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& settings) {
@@ -117,124 +144,99 @@ KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& setti
 KeyframePlan plan_rate_distortion(const FrameSource& source, const SequenceSettings& settings,
                                   const KeyframePrice& price,
                                   const std::function<void(std::size_t)>& progress) {
-  KeyframePlan plan;
-  FrameCache cache(source);
-  const std::size_t last = source.frame_count - 1;
   const double pixels = double(source.width) * double(source.height);
   // What the next keyframe costs and still misses by, per the first one.
   const double key_cost = price.bits_per_px * pixels + price.sse_per_px * pixels / price.lambda;
-  std::size_t k = 0;
-  plan.keys.push_back(0);
-  while (k < last) {
-    if (still_from(source, k)) {
-      plan.still_tail = true;
-      break;
-    }
-    // The cost per frame of an arc of length L: the next keyframe's bits,
-    // the block list's bits and the in-betweens' squared error in bits at
-    // the exchange rate lambda, over the L frames it covers. Lengths 1, 2,
-    // 4, ... are tried while the cost per frame keeps falling.
-    const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
-    double best_cost = std::numeric_limits<double>::infinity();
-    std::size_t best = k + 1;
-    ArcEncoding best_arc;
-    for (std::size_t step = 1;; step *= 2) {
-      const std::size_t j = std::min(limit, k + step);
-      ArcEncoding arc = encode_between(cache, source, k, j, settings);
-      ++plan.arcs_tried;
-      double cost = key_cost;
-      if (j > k + 1) {
-        const ArcQuality q = judge(cache, arc, k, j, settings);
-        const double map_bits = 8.0 * double(bs::write_block_list(arc.face, std::uint32_t(source.width),
-                                                                  std::uint32_t(source.height), 3)
-                                                 .size());
-        cost += map_bits + q.sse / price.lambda;
-      }
-      cost /= double(j - k);
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = j;
-        best_arc = std::move(arc);
-      } else {
-        break;
-      }
-      if (j == limit) break;
-    }
-    plan.keys.push_back(best);
-    plan.arcs.push_back(std::move(best_arc));
-    k = best;
-    cache.forget_before(k);
-    if (progress) progress(k);
-  }
-  return plan;
+  return walk_keyframes(
+      source, progress,
+      [&](FrameCache& cache, KeyframePlan& plan, std::size_t k, std::size_t last, ArcEncoding& best_arc) {
+        // The cost per frame of an arc of length L: the next keyframe's bits,
+        // the block list's bits and the in-betweens' squared error in bits at
+        // the exchange rate lambda, over the L frames it covers. Lengths 1, 2,
+        // 4, ... are tried while the cost per frame keeps falling.
+        const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
+        double best_cost = std::numeric_limits<double>::infinity();
+        std::size_t best = k + 1;
+        for (std::size_t step = 1;; step *= 2) {
+          const std::size_t j = std::min(limit, k + step);
+          ArcEncoding arc = encode_between(cache, source, k, j, settings);
+          ++plan.arcs_tried;
+          double cost = key_cost;
+          if (j > k + 1) {
+            const ArcQuality q = judge(cache, arc, k, j, settings);
+            const double map_bits = 8.0 * double(bs::write_block_list(arc.face, std::uint32_t(source.width),
+                                                                      std::uint32_t(source.height), 3)
+                                                     .size());
+            cost += map_bits + q.sse / price.lambda;
+          }
+          cost /= double(j - k);
+          if (cost < best_cost) {
+            best_cost = cost;
+            best = j;
+            best_arc = std::move(arc);
+          } else {
+            break;
+          }
+          if (j == limit) break;
+        }
+        return best;
+      });
 }
 
 KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& settings,
                            const std::function<void(std::size_t)>& progress) {
-  KeyframePlan plan;
-  FrameCache cache(source);
-  const std::size_t last = source.frame_count - 1;
-  std::size_t k = 0;
-  plan.keys.push_back(0);
-  while (k < last) {
-    if (still_from(source, k)) {
-      plan.still_tail = true;
-      break;
-    }
-    // Longest acceptable arc from k: double while it holds, then bisect. An
-    // arc is acceptable if its worst in-between meets the PSNR target, or,
-    // where the scene keeps interpolation below that (fine point-sampled
-    // texture, render noise), if it misses little more of its in-betweens
-    // than the shortest arc does (holes that grow with the arc, which only a
-    // keyframe can fill) and it stays within psnr_drop of the shortest arc.
-    // Holes the shortest arc has already (pixels no block can track, such as
-    // anti-aliased silhouettes against the sky) are no reason for a keyframe.
-    double floor_psnr = -std::numeric_limits<double>::infinity();
-    double floor_holes = 0;
-    auto fits = [&](std::size_t j, ArcEncoding& arc) {
-      ++plan.arcs_tried;
-      arc = encode_between(cache, source, k, j, settings);
-      if (j == k + 1) return true;
-      const ArcQuality q = judge(cache, arc, k, j, settings);
-      return q.worst_psnr >= settings.psnr_target ||
-             (q.worst_holes <= floor_holes + settings.hole_limit && q.worst_psnr >= floor_psnr);
-    };
-    const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
-    std::size_t good = k + 1, bad = limit + 1;
-    ArcEncoding good_arc, trial;
-    fits(good, good_arc);
-    if (good < limit) {
-      trial = encode_between(cache, source, k, k + 2, settings);
-      ++plan.arcs_tried;
-      const ArcQuality shortest = judge(cache, trial, k, k + 2, settings);
-      floor_psnr = shortest.worst_psnr - settings.psnr_drop;
-      floor_holes = std::min(shortest.worst_holes, kMostStructuralHoles);
-    }
-    for (std::size_t step = 2; good < limit; step *= 2) {
-      const std::size_t j = std::min(limit, k + step);
-      if (!fits(j, trial)) {
-        bad = j;
-        break;
-      }
-      good = j;
-      good_arc = std::move(trial);
-    }
-    while (bad - good > 1) {
-      const std::size_t j = good + (bad - good) / 2;
-      if (fits(j, trial)) {
-        good = j;
-        good_arc = std::move(trial);
-      } else {
-        bad = j;
-      }
-    }
-    plan.keys.push_back(good);
-    plan.arcs.push_back(std::move(good_arc));
-    k = good;
-    cache.forget_before(k);
-    if (progress) progress(k);
-  }
-  return plan;
+  return walk_keyframes(
+      source, progress,
+      [&](FrameCache& cache, KeyframePlan& plan, std::size_t k, std::size_t last, ArcEncoding& good_arc) {
+        // Longest acceptable arc from k: double while it holds, then bisect. An
+        // arc is acceptable if its worst in-between meets the PSNR target, or,
+        // where the scene keeps interpolation below that (fine point-sampled
+        // texture, render noise), if it misses little more of its in-betweens
+        // than the shortest arc does (holes that grow with the arc, which only a
+        // keyframe can fill) and it stays within psnr_drop of the shortest arc.
+        // Holes the shortest arc has already (pixels no block can track, such as
+        // anti-aliased silhouettes against the sky) are no reason for a keyframe.
+        double floor_psnr = -std::numeric_limits<double>::infinity();
+        double floor_holes = 0;
+        auto fits = [&](std::size_t j, ArcEncoding& arc) {
+          ++plan.arcs_tried;
+          arc = encode_between(cache, source, k, j, settings);
+          if (j == k + 1) return true;
+          const ArcQuality q = judge(cache, arc, k, j, settings);
+          return q.worst_psnr >= settings.psnr_target ||
+                 (q.worst_holes <= floor_holes + settings.hole_limit && q.worst_psnr >= floor_psnr);
+        };
+        const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
+        std::size_t good = k + 1, bad = limit + 1;
+        ArcEncoding trial;
+        fits(good, good_arc);
+        if (good < limit) {
+          trial = encode_between(cache, source, k, k + 2, settings);
+          ++plan.arcs_tried;
+          const ArcQuality shortest = judge(cache, trial, k, k + 2, settings);
+          floor_psnr = shortest.worst_psnr - settings.psnr_drop;
+          floor_holes = std::min(shortest.worst_holes, kMostStructuralHoles);
+        }
+        for (std::size_t step = 2; good < limit; step *= 2) {
+          const std::size_t j = std::min(limit, k + step);
+          if (!fits(j, trial)) {
+            bad = j;
+            break;
+          }
+          good = j;
+          good_arc = std::move(trial);
+        }
+        while (bad - good > 1) {
+          const std::size_t j = good + (bad - good) / 2;
+          if (fits(j, trial)) {
+            good = j;
+            good_arc = std::move(trial);
+          } else {
+            bad = j;
+          }
+        }
+        return good;
+      });
 }
 
 }  // namespace mm::enc
