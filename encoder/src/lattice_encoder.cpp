@@ -8,7 +8,7 @@
 
 #include "mm/bitstream/stream.h"
 #include "mm/enc/face_encoder.h"
-#include "node_camera.h"
+#include "record_fields.h"
 
 namespace mm::enc {
 namespace {
@@ -101,15 +101,8 @@ std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const Lattic
       triangles.push_back(std::move(upper));
     }
 
-  bs::SequenceHeader header;
-  header.width = std::uint32_t(source.width);
-  header.height = std::uint32_t(source.height);
-  header.frame_rate_num = settings.fps_num;
-  header.frame_rate_den = settings.fps_den;
-  header.frame_count = std::uint32_t(source.frame_count);
-  header.node_count = std::uint32_t(node_of.size());
-  header.face_count = std::uint32_t(triangles.size());
-  bs::StreamWriter writer(header);
+  bs::StreamWriter writer(
+      sequence_header(source, settings.fps_num, settings.fps_den, node_of.size(), triangles.size()));
 
   // Nodes first (all of them: every face needs three), then each triangle
   // and its frames. Node images stay loaded: a lattice's nodes are few.

@@ -10,7 +10,7 @@
 #include "keyframe_planner.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/stream.h"
-#include "node_camera.h"
+#include "record_fields.h"
 #include "synthesize.h"
 
 namespace mm::enc {
@@ -91,14 +91,8 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
                                        const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
                                        SequenceStats& stats, const FramePatches& patches = {}) {
   const std::vector<std::size_t>& keys = plan.keys;
-  bs::SequenceHeader header;
-  header.width = std::uint32_t(source.width);
-  header.height = std::uint32_t(source.height);
-  header.frame_rate_num = settings.fps_num;
-  header.frame_rate_den = settings.fps_den;
-  header.frame_count = std::uint32_t(source.frame_count);
-  header.node_count = std::uint32_t(keys.size());
-  header.face_count = std::uint32_t(plan.arcs.size());
+  bs::SequenceHeader header =
+      sequence_header(source, settings.fps_num, settings.fps_den, keys.size(), plan.arcs.size());
   header.alpha = settings.alpha;
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
