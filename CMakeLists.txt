@@ -14,22 +14,30 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 
+# MM_DECODER_ONLY: what a player's packager builds: libmmdec (bitstream,
+# core, decoder) and its install rules, needing only a C++ compiler, zstd and
+# dav1d. Off: the whole project (encoder, tools, tests, benchmarks).
+option(MM_DECODER_ONLY "Build and install only the decoder library libmmdec" OFF)
 option(MM_BUILD_TESTS "Build the test suite" ON)
 option(MM_BUILD_TOOLS "Build the command-line tools (needs OpenImageIO)" ON)
 option(MM_WERROR "Treat warnings in project code as errors" ON)
 
 include(cmake/warnings.cmake)
+include(cmake/codec_library.cmake)
 
-# The bitstream and decoder layers have no heavy dependencies; everything
-# above them may use GLM, OpenCV and (tools only) OpenImageIO.
-find_package(glm REQUIRED)
+# The decoder's layers (bitstream <- core <- decoder) have no heavy
+# dependencies; everything above them may use GLM, OpenCV and (tools only)
+# OpenImageIO.
 find_package(Threads REQUIRED)
 add_subdirectory(common)
 add_subdirectory(bitstream)
+add_subdirectory(core)
 add_subdirectory(decoder)
-# libmmdec.so / libmmdec.a and their install rules (after decoder/ and
-# bitstream/: it reads their targets' source lists).
+# libmmdec.so / libmmdec.a and their install rules, from the layers' objects.
 add_subdirectory(packaging)
+if(MM_DECODER_ONLY)
+  return()
+endif()
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_subdirectory(scene)

@@ -34,5 +34,5 @@ endif()
 # Benchmark): block drawing, hole fill, the merge of the layers.
 find_package(benchmark REQUIRED)
 add_executable(mm_kernels_bench kernels_bench.cpp)
-target_link_libraries(mm_kernels_bench PRIVATE mm_decoder benchmark::benchmark)
+target_link_libraries(mm_kernels_bench PRIVATE mm_core benchmark::benchmark)
 mm_project_warnings(mm_kernels_bench)

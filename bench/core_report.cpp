@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/metrics.h"
-#include "mm/enc/reference.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/reference.h"
 #include "museum_arc.h"
-#include "synthesize.h"
 
 namespace {
 
@@ -59,19 +59,19 @@ int main(int argc, char** argv) {
       const mm::enc::ArcEncoding enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings);
       const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
       mm::enc::PsnrAccumulator nearest, bilinear, exact, zbuf, repeat;
-      mm::dec::SynthesisScratch scratch;
+      mm::core::SynthesisScratch scratch;
       double dec_ms = 0, zbuf_ms = 0;
       for (int k = 1; k < spacing; ++k) {
         const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
         const std::uint32_t t = enc.t[std::size_t(k - 1)];
-        const mm::dec::FrameParams params =
-            mm::dec::face_params(enc.face, t, model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr);
+        const mm::core::FrameParams params =
+            mm::core::face_params(enc.face, t, model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr);
         mm::RgbImage out;
-        mm::dec::SynthesisOptions opt;
-        dec_ms += median_ms([&] { mm::dec::synthesize(enc.face, sources, params, opt, scratch, out); }, 5);
+        mm::core::SynthesisOptions opt;
+        dec_ms += median_ms([&] { mm::core::synthesize(enc.face, sources, params, opt, scratch, out); }, 5);
         nearest.add(mm::enc::psnr(out, truth));
-        opt.resampling = mm::dec::Resampling::bilinear;
-        mm::dec::synthesize(enc.face, sources, params, opt, scratch, out);
+        opt.resampling = mm::core::Resampling::bilinear;
+        mm::core::synthesize(enc.face, sources, params, opt, scratch, out);
         bilinear.add(mm::enc::psnr(out, truth));
         exact.add(mm::enc::psnr(
             mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth));

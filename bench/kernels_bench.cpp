@@ -10,9 +10,9 @@
 #include <random>
 #include <vector>
 
-#include "block_mover.h"
-#include "canvas.h"
-#include "hole_fill.h"
+#include "mm/core/block_mover.h"
+#include "mm/core/canvas.h"
+#include "mm/core/hole_fill.h"
 
 namespace {
 
@@ -48,17 +48,17 @@ mm::bs::Face tiled_face(int log2) {
   return face;
 }
 
-void move_blocks_bench(benchmark::State& state, mm::dec::Resampling resampling) {
+void move_blocks_bench(benchmark::State& state, mm::core::Resampling resampling) {
   int log2 = 0;
   while ((2 << log2) <= state.range(0)) ++log2;  // the block side's log2
   const mm::bs::Face face = tiled_face(log2);
   const mm::RgbImage src = noise_image(1);
   const mm::RgbImage* sources[1] = {&src};
-  const mm::dec::FrameParams params = mm::dec::arc_params(1u << 15);
-  mm::dec::Canvas canvas;
+  const mm::core::FrameParams params = mm::core::arc_params(1u << 15);
+  mm::core::Canvas canvas;
   canvas.reset(kWidth, kHeight, 1);
   for (auto _ : state) {
-    mm::dec::move_blocks(face, sources, params, resampling, canvas, 0);
+    mm::core::move_blocks(face, sources, params, resampling, canvas, 0);
     benchmark::DoNotOptimize(canvas.layer(0).rgb.data());
     benchmark::ClobberMemory();
   }
@@ -70,10 +70,10 @@ void move_blocks_bench(benchmark::State& state, mm::dec::Resampling resampling) 
 }
 
 void BM_move_blocks_nearest(benchmark::State& state) {
-  move_blocks_bench(state, mm::dec::Resampling::nearest);
+  move_blocks_bench(state, mm::core::Resampling::nearest);
 }
 void BM_move_blocks_bilinear(benchmark::State& state) {
-  move_blocks_bench(state, mm::dec::Resampling::bilinear);
+  move_blocks_bench(state, mm::core::Resampling::bilinear);
 }
 BENCHMARK(BM_move_blocks_nearest)->ArgName("block")->Arg(2)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_move_blocks_bilinear)->ArgName("block")->Arg(2)->Arg(8)->Arg(32)->Unit(benchmark::kMillisecond);
@@ -81,7 +81,7 @@ BENCHMARK(BM_move_blocks_bilinear)->ArgName("block")->Arg(2)->Arg(8)->Arg(32)->U
 // Two layers, each covering about 90% of the frame in 8 x 8 patches, with
 // two surfaces: where both cover, they blend (same surface) or the nearer
 // wins, as in a decoded arc.
-void two_layers(mm::dec::Canvas& canvas) {
+void two_layers(mm::core::Canvas& canvas) {
   canvas.reset(kWidth, kHeight, 2);
   std::mt19937 rng(7);
   const mm::RgbImage src[2] = {noise_image(2), noise_image(3)};
@@ -95,7 +95,7 @@ void two_layers(mm::dec::Canvas& canvas) {
 }
 
 void BM_resolve_two_layers(benchmark::State& state) {
-  mm::dec::Canvas canvas;
+  mm::core::Canvas canvas;
   two_layers(canvas);
   const std::uint32_t weights[3] = {128, 128, 0};
   mm::RgbImage out;
@@ -111,7 +111,7 @@ BENCHMARK(BM_resolve_two_layers)->Unit(benchmark::kMillisecond);
 // The per-frame clear of both layers' coverage, which synthesize does
 // before drawing.
 void BM_canvas_reset(benchmark::State& state) {
-  mm::dec::Canvas canvas;
+  mm::core::Canvas canvas;
   canvas.reset(kWidth, kHeight, 2);
   for (auto _ : state) {
     canvas.reset(kWidth, kHeight, 2);
@@ -147,14 +147,14 @@ void BM_fill_holes(benchmark::State& state) {
   mm::RgbImage image;
   std::vector<std::uint8_t> coverage;
   std::vector<std::uint16_t> labels;
-  mm::dec::FillScratch scratch;
+  mm::core::FillScratch scratch;
   for (auto _ : state) {
     state.PauseTiming();
     image = image0;
     coverage = coverage0;
     labels = labels0;
     state.ResumeTiming();
-    benchmark::DoNotOptimize(mm::dec::fill_holes(image, coverage, labels, scratch));
+    benchmark::DoNotOptimize(mm::core::fill_holes(image, coverage, labels, scratch));
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * kPixels);

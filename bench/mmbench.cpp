@@ -10,7 +10,7 @@
 #include <fstream>
 #include <optional>
 
-#include "mm/enc/arc_encoder.h"
+#include "mm/encoder/arc_encoder.h"
 #include "mmbench_codec.h"
 #include "mmbench_encoder_speed.h"
 #include "mmbench_floor.h"
@@ -98,7 +98,7 @@ int run(const Options& o) {
       "two frames, writes one;\nvectorised loop), with the caches flushed before each run (x floor uses "
       "this); also shown: the same pass with the frames in cache.\n");
   std::printf(
-      "mm rows: encode_arc with motion_model %d (auto); decode = mm::dec::synthesize of every "
+      "mm rows: encode_arc with motion_model %d (auto); decode = mm::core::synthesize of every "
       "in-between, steady state (scratch\nreused); bilinear is the sub-pixel mode.\n",
       kMotionModel);
   TempDir tmp;

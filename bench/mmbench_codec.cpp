@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
-#include "mm/enc/arc_encoder.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/arc_encoder.h"
 #include "mmbench_timing.h"
-#include "synthesize.h"
 
 namespace mm::bench {
 namespace {
@@ -12,13 +12,13 @@ namespace {
 struct Decoding {
   const enc::ArcEncoding& enc;
   const RgbImage* sources[2];
-  std::vector<dec::FrameParams> params;  // per in-between
+  std::vector<core::FrameParams> params;  // per in-between
 };
 
-void decode_all(const Decoding& d, const dec::SynthesisOptions& opt, dec::SynthesisScratch& scratch,
+void decode_all(const Decoding& d, const core::SynthesisOptions& opt, core::SynthesisScratch& scratch,
                 std::vector<RgbImage>& out) {
   for (std::size_t k = 0; k < d.params.size(); ++k)
-    dec::synthesize(d.enc.face, d.sources, d.params[k], opt, scratch, out[k]);
+    core::synthesize(d.enc.face, d.sources, d.params[k], opt, scratch, out[k]);
 }
 
 }  // namespace
@@ -37,17 +37,17 @@ std::vector<Measurement> measure_codec(const testing::MuseumArc& arc, const std:
   Decoding d{encoding, {&arc.frames.front().color, &arc.frames.back().color}, {}};
   const std::size_t n = encoding.t.size();
   for (std::size_t k = 0; k < n; ++k)
-    d.params.push_back(dec::face_params(encoding.face, encoding.t[k],
-                                        encoding.face.motion_model == 1 ? &encoding.projective[k] : nullptr));
+    d.params.push_back(core::face_params(
+        encoding.face, encoding.t[k], encoding.face.motion_model == 1 ? &encoding.projective[k] : nullptr));
 
   std::vector<Measurement> rows;
-  for (const dec::Resampling mode : {dec::Resampling::nearest, dec::Resampling::bilinear}) {
+  for (const core::Resampling mode : {core::Resampling::nearest, core::Resampling::bilinear}) {
     std::vector<RgbImage> one_thread;
     for (const int threads : {1, 2}) {
-      dec::SynthesisOptions opt;
+      core::SynthesisOptions opt;
       opt.resampling = mode;
       opt.threads = threads;
-      dec::SynthesisScratch scratch;
+      core::SynthesisScratch scratch;
       std::vector<RgbImage> out(n);
       // The first pass sizes the scratch (a decoder in steady state does not
       // allocate) and gives the frames to score; only later passes are timed.
@@ -60,7 +60,7 @@ std::vector<Measurement> measure_codec(const testing::MuseumArc& arc, const std:
       m.width = arc.frames[0].color.width;
       m.height = arc.frames[0].color.height;
       m.threshold = threshold;
-      m.mode = mode == dec::Resampling::nearest ? "nearest" : "bilinear";
+      m.mode = mode == core::Resampling::nearest ? "nearest" : "bilinear";
       m.threads = threads;
       m.blocks_per_pixel = encoding.stats.blocks_per_pixel();
       m.floor_ms = floor_ms;

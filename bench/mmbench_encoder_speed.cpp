@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/keyframe_encoder.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
 #include "mmbench_codec.h"
 #include "mmbench_process.h"
 #include "mmbench_timing.h"

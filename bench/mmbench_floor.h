@@ -3,7 +3,7 @@
 // multiples of it.
 #pragma once
 
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace mm::bench {
 

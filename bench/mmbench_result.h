@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace mm::bench {
 

@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
-#include "block_bins.h"
+#include "mm/core/block_bins.h"
+#include "mm/core/synthesize.h"
 #include "mmbench_timing.h"
-#include "synthesize.h"
 
 namespace mm::bench {
 namespace {
@@ -20,24 +20,24 @@ double thread_cpu_ms() {
 }  // namespace
 
 StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* const sources[2],
-                          const std::vector<dec::FrameParams>& params, dec::Resampling mode, int reps) {
+                          const std::vector<core::FrameParams>& params, core::Resampling mode, int reps) {
   StageTimes st;
-  st.mode = mode == dec::Resampling::nearest ? "nearest" : "bilinear";
+  st.mode = mode == core::Resampling::nearest ? "nearest" : "bilinear";
   st.width = sources[0]->width;
   st.height = sources[0]->height;
   st.blocks = encoding.face.blocks.size();
   const std::span<const RgbImage* const> srcs(sources, 2);
-  dec::Canvas canvas;
-  dec::BlockBins bins;
-  dec::WorkerPool pool;  // one thread
-  dec::FillScratch fill;
+  core::Canvas canvas;
+  core::BlockBins bins;
+  core::WorkerPool pool;  // one thread
+  core::FillScratch fill;
   RgbImage out;
   std::vector<double> reset, draw, merge, holes_fill;
   double uncovered = 0;
   // Pass 0 sizes the buffers and is not kept, as in a decoder's steady state.
   for (int r = 0; r <= reps; ++r) {
     double t[4] = {0, 0, 0, 0};
-    for (const dec::FrameParams& p : params) {
+    for (const core::FrameParams& p : params) {
       double c = thread_cpu_ms();
       canvas.reset(st.width, st.height, 2);
       t[0] += thread_cpu_ms() - c;
@@ -58,7 +58,7 @@ StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* cons
         t[2] += thread_cpu_ms() - drawn;
       }
       c = thread_cpu_ms();
-      if (holes > 0) dec::fill_holes(out, canvas.coverage(), canvas.labels(), fill);
+      if (holes > 0) core::fill_holes(out, canvas.coverage(), canvas.labels(), fill);
       t[3] += thread_cpu_ms() - c;
       if (r == 0) uncovered += double(holes);
     }

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "block_mover.h"
-#include "mm/enc/arc_encoder.h"
+#include "mm/core/block_mover.h"
+#include "mm/encoder/arc_encoder.h"
 
 namespace mm::bench {
 
@@ -23,7 +23,7 @@ struct StageTimes {
 };
 
 StageTimes measure_stages(const enc::ArcEncoding& encoding, const RgbImage* const sources[2],
-                          const std::vector<dec::FrameParams>& params, dec::Resampling mode, int reps);
+                          const std::vector<core::FrameParams>& params, core::Resampling mode, int reps);
 
 // Per size and mode, the paths combined (means), then each row.
 void print_stages(const std::vector<StageTimes>& stages);

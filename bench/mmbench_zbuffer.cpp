@@ -1,6 +1,6 @@
 #include "mmbench_zbuffer.h"
 
-#include "mm/enc/reference.h"
+#include "mm/encoder/reference.h"
 #include "mmbench_timing.h"
 
 namespace mm::bench {

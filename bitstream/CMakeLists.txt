@@ -3,13 +3,11 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
-add_library(mm_bitstream STATIC
+mm_codec_library(mm_bitstream SOURCES
   src/alpha_mask.cpp
   src/block_list.cpp
   src/concatenate.cpp
   src/crc32.cpp
   src/stream.cpp)
-target_include_directories(mm_bitstream PUBLIC include)
-target_link_libraries(mm_bitstream PUBLIC PkgConfig::ZSTD)
-set_target_properties(mm_bitstream PROPERTIES POSITION_INDEPENDENT_CODE ON)
-mm_project_warnings(mm_bitstream)
+target_include_directories(mm_bitstream_objects PUBLIC include)
+target_link_libraries(mm_bitstream_objects PUBLIC PkgConfig::ZSTD)

@@ -4,5 +4,8 @@
 add_library(mm_image INTERFACE)
 target_include_directories(mm_image INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
-add_library(mm_common INTERFACE)
-target_link_libraries(mm_common INTERFACE mm_image glm::glm)
+if(NOT MM_DECODER_ONLY)
+  find_package(glm REQUIRED)
+  add_library(mm_common INTERFACE)
+  target_link_libraries(mm_common INTERFACE mm_image glm::glm)
+endif()

@@ -17,7 +17,7 @@ add_library(mm_encoder STATIC
 target_include_directories(mm_encoder PUBLIC include PRIVATE src)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
-target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_decoder opencv_core opencv_imgproc
+target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_core opencv_core opencv_imgproc
   PRIVATE PkgConfig::AOM)
 mm_project_warnings(mm_encoder)
 

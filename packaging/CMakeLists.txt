@@ -4,12 +4,11 @@
 # (find_package(mmdec): mmdec::mmdec, the shared library, and
 # mmdec::mmdec_static).
 #
-# The internal targets mm_decoder and mm_bitstream stay as they are for the
-# tests and tools. Their sources are compiled a second time here, with hidden
-# symbol visibility (only MMDEC_API functions are exported), with the same
-# include directories, definitions and options. The source lists are read
-# from the targets, so a file added to mm_decoder or mm_bitstream in its
-# CMakeLists.txt is picked up without touching this file.
+# Both are linked from the objects of the layers' OBJECT libraries
+# (mm_codec_library in cmake/codec_library.cmake): the sources are compiled
+# once, position independent with hidden symbols, and the project's own
+# programs link archives of the same objects. Only MMDEC_API functions are
+# exported.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -21,40 +20,18 @@ set(MMDEC_ABI_VERSION 1)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MMDEC_DEPS REQUIRED IMPORTED_TARGET dav1d libzstd)
 
-# mm_package_objects(name from): an OBJECT library compiling the sources of
-# target `from` as `from` compiles them, position independent, symbols hidden.
-function(mm_package_objects name from)
-  get_target_property(dir ${from} SOURCE_DIR)
-  get_target_property(sources ${from} SOURCES)
-  set(absolute)
-  foreach(s IN LISTS sources)
-    if(s MATCHES "^\\$<" OR IS_ABSOLUTE "${s}")
-      list(APPEND absolute "${s}")
-    else()
-      list(APPEND absolute "${dir}/${s}")
-    endif()
-  endforeach()
-  add_library(${name} OBJECT ${absolute})
-  target_include_directories(${name} PRIVATE $<TARGET_PROPERTY:${from},INCLUDE_DIRECTORIES>)
-  target_compile_definitions(${name} PRIVATE $<TARGET_PROPERTY:${from},COMPILE_DEFINITIONS> MMDEC_BUILDING)
-  target_compile_options(${name} PRIVATE $<TARGET_PROPERTY:${from},COMPILE_OPTIONS>)
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
-    C_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  mm_project_warnings(${name})
-endfunction()
-
-mm_package_objects(mmdec_decoder_objects mm_decoder)
-mm_package_objects(mmdec_bitstream_objects mm_bitstream)
-set(mmdec_objects $<TARGET_OBJECTS:mmdec_decoder_objects> $<TARGET_OBJECTS:mmdec_bitstream_objects>)
-
+# As sources, not as linked targets: the installed targets' link interface
+# then names only what an installed package can provide (dav1d, zstd).
+set(mmdec_objects $<TARGET_OBJECTS:mm_decoder_objects> $<TARGET_OBJECTS:mm_core_objects>
+  $<TARGET_OBJECTS:mm_bitstream_objects>)
 set(mmdec_public_include ${PROJECT_SOURCE_DIR}/decoder/include)
 
 add_library(mmdec_shared SHARED ${mmdec_objects})
 add_library(mmdec_static STATIC ${mmdec_objects})
 foreach(t mmdec_shared mmdec_static)
+  target_link_libraries(${t} PRIVATE PkgConfig::MMDEC_DEPS)
   target_include_directories(${t} INTERFACE $<BUILD_INTERFACE:${mmdec_public_include}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${t} PRIVATE PkgConfig::MMDEC_DEPS)
   set_target_properties(${t} PROPERTIES OUTPUT_NAME mmdec)
 endforeach()
 # The dynamic symbol table holds mmdec_* and nothing else: the version script

@@ -8,7 +8,7 @@
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
 #include "mm/bitstream/stream.h"
-#include "mm/enc/arc_encoder.h"
+#include "mm/encoder/arc_encoder.h"
 #include "museum_arc.h"
 
 namespace {

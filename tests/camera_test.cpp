@@ -1,6 +1,6 @@
 // The camera convention of common/include/mm/camera.h against values worked
 // out by hand from its definition (OpenGL axes, pixel centres at +0.5).
-#include "mm/camera.h"
+#include "mm/common/camera.h"
 
 #include <gtest/gtest.h>
 

@@ -5,12 +5,12 @@
 
 #include <random>
 
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/metrics.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_source.h"
-#include "synthesize.h"
 
 namespace {
 
@@ -64,14 +64,15 @@ TEST(CodecStream, InBetweensEqualTheCoreBitForBit) {
                                 &seq.frames[std::size_t(key + 8)].depth, seq.cameras[std::size_t(key + 8)]};
     const mm::enc::ArcEncoding arc = mm::enc::encode_arc(a, b, between, mm::enc::SequenceSettings{}.arc);
     const mm::RgbImage* sources[2] = {a.color, b.color};
-    mm::dec::SynthesisOptions options;
-    options.resampling = mm::dec::Resampling::bilinear;
-    mm::dec::SynthesisScratch scratch;
+    mm::core::SynthesisOptions options;
+    options.resampling = mm::core::Resampling::bilinear;
+    mm::core::SynthesisScratch scratch;
     for (int k = 1; k < 8; ++k) {
       mm::RgbImage core;
       const auto* exact = arc.face.motion_model == 1 ? &arc.projective[std::size_t(k - 1)] : nullptr;
-      mm::dec::synthesize(arc.face, sources, mm::dec::face_params(arc.face, arc.t[std::size_t(k - 1)], exact),
-                          options, scratch, core);
+      mm::core::synthesize(arc.face, sources,
+                           mm::core::face_params(arc.face, arc.t[std::size_t(k - 1)], exact), options,
+                           scratch, core);
       const auto decoded = dec.frame(std::uint32_t(key + k));
       ASSERT_EQ(decoded, core.pixels) << "frame " << key + k;
       mm::RgbImage img = core;

@@ -8,13 +8,13 @@
 #include <map>
 #include <string>
 
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/correspondence.h"
-#include "mm/enc/metrics.h"
-#include "mm/enc/reference.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/correspondence.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/reference.h"
 #include "museum_arc.h"
 #include "position_error.h"
-#include "synthesize.h"
 
 namespace {
 
@@ -41,20 +41,20 @@ struct Quality {
 
 // Mean in-between PSNR (from the summed squared error of all in-betweens).
 Quality in_between_quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
-                           mm::dec::Resampling resampling = mm::dec::Resampling::nearest) {
+                           mm::core::Resampling resampling = mm::core::Resampling::nearest) {
   mm::enc::PsnrAccumulator codec, exact, repeat;
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
   const int spacing = int(arc.frames.size()) - 1;
-  mm::dec::SynthesisScratch scratch;
-  mm::dec::SynthesisOptions options;
+  mm::core::SynthesisScratch scratch;
+  mm::core::SynthesisOptions options;
   options.resampling = resampling;
   for (int k = 1; k < spacing; ++k) {
     const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
     const std::uint32_t t = enc.t[std::size_t(k - 1)];
     mm::RgbImage out;
     const auto* exact_params = enc.face.motion_model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr;
-    mm::dec::synthesize(enc.face, sources, mm::dec::face_params(enc.face, t, exact_params), options, scratch,
-                        out);
+    mm::core::synthesize(enc.face, sources, mm::core::face_params(enc.face, t, exact_params), options,
+                         scratch, out);
     codec.add(mm::enc::psnr(out, truth));
     exact.add(mm::enc::psnr(
         mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth));
@@ -105,12 +105,12 @@ TEST(CoreScene, TwoSourcesLeaveFewerHolesAndTheFillLeavesNone) {
   mm::bs::Face only_a = enc.face;
   std::erase_if(only_a.blocks, [](const mm::bs::Block& b) { return b.source != 0; });
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   for (std::size_t k = 0; k < enc.t.size(); ++k) {
-    const auto params = mm::dec::arc_params(enc.t[k]);
+    const auto params = mm::core::arc_params(enc.t[k]);
     mm::RgbImage out;
-    const auto one = mm::dec::synthesize(only_a, sources, params, {}, scratch, out);
-    const auto two = mm::dec::synthesize(enc.face, sources, params, {}, scratch, out);
+    const auto one = mm::core::synthesize(only_a, sources, params, {}, scratch, out);
+    const auto two = mm::core::synthesize(enc.face, sources, params, {}, scratch, out);
     EXPECT_LT(two.uncovered, one.uncovered) << "frame " << k + 1;
     for (std::uint8_t c : scratch.canvas.coverage()) ASSERT_EQ(c, 1) << "an uncovered pixel after the fill";
     if (k == 3)
@@ -169,7 +169,7 @@ TEST(CoreScene, InBetweensWithin1dBOfExactReprojection) {
     const MuseumArc& arc = arc_of(path);
     const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), {});
     const Quality q = in_between_quality(arc, enc);
-    const Quality qb = in_between_quality(arc, enc, mm::dec::Resampling::bilinear);
+    const Quality qb = in_between_quality(arc, enc, mm::core::Resampling::bilinear);
     std::printf("%s: nearest %.2f dB, bilinear %.2f dB, exact reprojection %.2f dB\n", path, q.codec,
                 qb.codec, q.exact);
     EXPECT_GE(q.codec, q.exact - 1.0) << path;
@@ -212,7 +212,7 @@ TEST(CoreScene, SkyAtInfinityAndAntiAliasedRendersStayCloseToExactReprojection) 
     mm::enc::ArcSettings settings;
     settings.motion_model = -1;
     const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings);
-    const Quality q = in_between_quality(arc, enc, mm::dec::Resampling::bilinear);
+    const Quality q = in_between_quality(arc, enc, mm::core::Resampling::bilinear);
     std::printf(
         "walk with sky, supersample %d: %zu sky pixels, in-betweens %.2f dB, exact reprojection %.2f dB, "
         "repeat %.2f dB\n",
@@ -228,9 +228,10 @@ TEST(CoreScene, StillCameraSendsNoBlocksAndDecodesToTheKeyframe) {
   EXPECT_TRUE(enc.stats.still);
   EXPECT_TRUE(enc.face.blocks.empty());
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  const auto stats = mm::dec::synthesize(enc.face, sources, mm::dec::arc_params(enc.t[1]), {}, scratch, out);
+  const auto stats =
+      mm::core::synthesize(enc.face, sources, mm::core::arc_params(enc.t[1]), {}, scratch, out);
   EXPECT_TRUE(stats.copied);
   EXPECT_EQ(out.pixels, arc.frames[2].color.pixels);
 }
@@ -239,14 +240,14 @@ TEST(CoreScene, FrameWithoutHolesSkipsTheFill) {
   const MuseumArc& arc = arc_of("slide");
   const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), {});
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
   // At t = 0 source 0's blocks sit where they came from and cover the frame.
-  const auto at_key = mm::dec::synthesize(enc.face, sources, mm::dec::arc_params(0), {}, scratch, out);
+  const auto at_key = mm::core::synthesize(enc.face, sources, mm::core::arc_params(0), {}, scratch, out);
   EXPECT_EQ(at_key.uncovered, 0u);
   EXPECT_EQ(at_key.fill.rounds, 0u);
   const auto between =
-      mm::dec::synthesize(enc.face, sources, mm::dec::arc_params(enc.t[3]), {}, scratch, out);
+      mm::core::synthesize(enc.face, sources, mm::core::arc_params(enc.t[3]), {}, scratch, out);
   if (between.uncovered > 0) {
     EXPECT_GT(between.fill.rounds, 0u);
   }

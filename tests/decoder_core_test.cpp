@@ -6,7 +6,7 @@
 
 #include "hole_fill_reference.h"
 #include "mm/bitstream/fixed_point.h"
-#include "synthesize.h"
+#include "mm/core/synthesize.h"
 
 namespace {
 
@@ -88,14 +88,14 @@ TEST(Projective, ExtremeParamsStayInsideTheDisplacementBound) {
 }
 
 TEST(ArcParams, WeightsFollowTAndNeverVanish) {
-  const auto mid = mm::dec::arc_params(1u << 15);
+  const auto mid = mm::core::arc_params(1u << 15);
   EXPECT_EQ(mid.sources[0].weight, 128u);
   EXPECT_EQ(mid.sources[1].weight, 128u);
   EXPECT_EQ(mid.sources[1].s, 1u << 15);
-  const auto start = mm::dec::arc_params(0);
+  const auto start = mm::core::arc_params(0);
   EXPECT_EQ(start.sources[1].weight, 1u);
   EXPECT_EQ(start.sources[0].weight + start.sources[1].weight, 256u);
-  const auto end = mm::dec::arc_params(65536);
+  const auto end = mm::core::arc_params(65536);
   EXPECT_EQ(end.sources[0].weight, 1u);
 }
 
@@ -104,12 +104,13 @@ TEST(Synthesis, BlockMovesByItsRoundedDisplacement) {
   mm::bs::Face face;
   face.blocks = {block(0, 0, 1, 0, 3 * 16, 16, 100)};  // 2x2 block, moves (3, 1) at t = 1
   const mm::RgbImage* sources[2] = {&a, &b};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  mm::dec::SynthesisOptions no_fill;
+  mm::core::SynthesisOptions no_fill;
   no_fill.fill = false;
   // t = 0.5: displacement (1.5, 0.5) rounds to (2, 1).
-  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(1u << 15), no_fill, scratch, out);
+  const auto stats =
+      mm::core::synthesize(face, sources, mm::core::arc_params(1u << 15), no_fill, scratch, out);
   EXPECT_EQ(stats.uncovered, 8u * 4u - 4u);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 8; ++x) {
@@ -125,12 +126,12 @@ TEST(Synthesis, SameSurfaceBlendsByTAndNearerWins) {
   // Pixel 0: both sources, same surface. Pixel 1: B is much nearer. Pixel 2: only A.
   face.blocks = {block(0, 0, 0, 0, 0, 0, 1000), block(0, 0, 0, 1, 0, 0, 1010), block(1, 0, 0, 0, 0, 0, 1000),
                  block(1, 0, 0, 1, 0, 0, 30000), block(2, 0, 0, 0, 0, 0, 500)};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  mm::dec::SynthesisOptions no_fill;
+  mm::core::SynthesisOptions no_fill;
   no_fill.fill = false;
   const std::uint32_t t = 16384;  // t = 0.25: weights 192 (A) and 64 (B)
-  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(t), no_fill, scratch, out);
+  const auto stats = mm::core::synthesize(face, sources, mm::core::arc_params(t), no_fill, scratch, out);
   EXPECT_EQ(out.at(0, 0)[0], (192 * 200 + 128) >> 8);
   EXPECT_EQ(out.at(0, 0)[2], (64 * 200 + 128) >> 8);
   EXPECT_EQ(out.at(1, 0)[0], 0);
@@ -146,9 +147,9 @@ TEST(Synthesis, LaterBlockOfOneSourceOverwritesEarlier) {
   mm::bs::Face face;
   // Pixel 1 moves onto pixel 0 and is drawn later: it hides pixel 0.
   face.blocks = {block(0, 0, 0, 0, 0, 0, 100), block(1, 0, 0, 0, -16, 0, 2000)};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), {}, scratch, out);
+  mm::core::synthesize(face, sources, mm::core::arc_params(65536), {}, scratch, out);
   EXPECT_EQ(out.at(0, 0)[0], 250);
 }
 
@@ -171,7 +172,7 @@ TEST(HoleFill, DisocclusionFillsFromTheBackgroundSide) {
         labels[i] = 1000;
       }
     }
-  const auto stats = mm::dec::fill_holes(img, coverage, labels);
+  const auto stats = mm::core::fill_holes(img, coverage, labels);
   EXPECT_EQ(stats.holes, 9u);
   for (int y = 0; y < 3; ++y)
     for (int x = 4; x < 7; ++x) {
@@ -189,7 +190,7 @@ TEST(HoleFill, CrackClosesWithTheSurfaceAroundIt) {
   img.at(2, 0)[2] = 201;
   std::vector<std::uint8_t> coverage = {1, 0, 1};
   std::vector<std::uint16_t> labels = {5000, 0, 5100};
-  mm::dec::fill_holes(img, coverage, labels);
+  mm::core::fill_holes(img, coverage, labels);
   EXPECT_EQ(img.at(1, 0)[2], 151);  // (100 + 201 + 1) / 2
 }
 
@@ -222,7 +223,7 @@ TEST(HoleFill, EqualsTheSpecFormulationOnRandomHoles) {
     std::vector<std::uint8_t> ref_coverage = coverage;
     std::vector<std::uint16_t> ref_labels = labels;
     mm::test::fill_holes_reference(ref_img, ref_coverage, ref_labels);
-    const auto stats = mm::dec::fill_holes(img, coverage, labels);
+    const auto stats = mm::core::fill_holes(img, coverage, labels);
     two_pass_cases += stats.rounds == 2;
     ASSERT_EQ(img.pixels, ref_img.pixels) << "trial " << trial << ", " << w << "x" << h;
     ASSERT_EQ(coverage, ref_coverage) << "trial " << trial;
@@ -237,12 +238,12 @@ TEST(Synthesis, BilinearAtWholePixelOffsetsEqualsNearest) {
   const mm::RgbImage* sources[2] = {&a, &a};
   mm::bs::Face face;
   face.blocks = {block(0, 0, 2, 0, 32, 16, 10), block(4, 4, 2, 0, -16, -32, 20)};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage near_out, bil_out;
-  mm::dec::SynthesisOptions opt;
-  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, near_out);
-  opt.resampling = mm::dec::Resampling::bilinear;
-  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, bil_out);
+  mm::core::SynthesisOptions opt;
+  mm::core::synthesize(face, sources, mm::core::arc_params(65536), opt, scratch, near_out);
+  opt.resampling = mm::core::Resampling::bilinear;
+  mm::core::synthesize(face, sources, mm::core::arc_params(65536), opt, scratch, bil_out);
   EXPECT_EQ(near_out.pixels, bil_out.pixels);
 }
 
@@ -255,12 +256,12 @@ TEST(Synthesis, BilinearHalfPixelAveragesNeighbours) {
   const mm::RgbImage* sources[2] = {&a, &a};
   mm::bs::Face face;
   face.blocks = {block(0, 0, 2, 0, 8, 0, 10)};  // +0.5 px at t = 1
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  mm::dec::SynthesisOptions opt;
-  opt.resampling = mm::dec::Resampling::bilinear;
+  mm::core::SynthesisOptions opt;
+  opt.resampling = mm::core::Resampling::bilinear;
   opt.fill = false;
-  mm::dec::synthesize(face, sources, mm::dec::arc_params(65536), opt, scratch, out);
+  mm::core::synthesize(face, sources, mm::core::arc_params(65536), opt, scratch, out);
   // +0.5 rounds to a whole shift of 1 with remainder -0.5: pixel X samples
   // the source at X - 0.5.
   EXPECT_EQ(out.at(1, 0)[0], 50);
@@ -274,9 +275,9 @@ TEST(Synthesis, BlocksFarOutsideTheFrameAreClippedSafely) {
   mm::bs::Face face;
   const std::int32_t far = mm::bs::kMaxCoefficient;
   face.blocks = {block(0, 0, 2, 0, far, -far, 10), block(0, 0, 8, 1, -far, far, 10)};
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   mm::RgbImage out;
-  const auto stats = mm::dec::synthesize(face, sources, mm::dec::arc_params(40000), {}, scratch, out);
+  const auto stats = mm::core::synthesize(face, sources, mm::core::arc_params(40000), {}, scratch, out);
   EXPECT_EQ(stats.uncovered, 16u);
   EXPECT_EQ(stats.fill.rounds, 0u) << "nothing to fill from";
 }
@@ -289,14 +290,14 @@ namespace {
 // the spec's formulation of 5.3-5.4, against which the decoder's banded,
 // threaded drawing is checked.
 mm::RgbImage synthesize_whole_frame(const mm::bs::Face& face, std::span<const mm::RgbImage* const> sources,
-                                    const mm::dec::FrameParams& params, mm::dec::Resampling mode) {
-  mm::dec::Canvas canvas;
+                                    const mm::core::FrameParams& params, mm::core::Resampling mode) {
+  mm::core::Canvas canvas;
   canvas.reset(sources[0]->width, sources[0]->height, int(sources.size()));
-  mm::dec::move_blocks(face, sources, params, mode, canvas);
+  mm::core::move_blocks(face, sources, params, mode, canvas);
   std::uint32_t weights[3];
   for (int s = 0; s < 3; ++s) weights[s] = params.sources[s].weight;
   mm::RgbImage out;
-  if (canvas.resolve(weights, out) > 0) mm::dec::fill_holes(out, canvas.coverage(), canvas.labels());
+  if (canvas.resolve(weights, out) > 0) mm::core::fill_holes(out, canvas.coverage(), canvas.labels());
   return out;
 }
 
@@ -326,18 +327,18 @@ TEST(Synthesis, BandsAndThreadsEqualDrawingTheWholeListInOrder) {
                                   int(rng() % unsigned(source_count)), (int(rng() % 801) - 400) * far,
                                   (int(rng() % 801) - 400) * far, std::uint16_t(rng() % 3000)));
     }
-    const mm::dec::FrameParams params = mm::dec::face_params(
+    const mm::core::FrameParams params = mm::core::face_params(
         face, std::uint32_t(rng() % 65536), nullptr, source_count > 2 ? std::uint32_t(rng() % 20000) : 0);
     const std::span<const mm::RgbImage* const> srcs(sources, std::size_t(source_count));
-    for (const auto mode : {mm::dec::Resampling::nearest, mm::dec::Resampling::bilinear}) {
+    for (const auto mode : {mm::core::Resampling::nearest, mm::core::Resampling::bilinear}) {
       const mm::RgbImage expected = synthesize_whole_frame(face, srcs, params, mode);
       for (int threads : {1, 2, 3}) {
-        mm::dec::SynthesisScratch scratch;
-        mm::dec::SynthesisOptions options;
+        mm::core::SynthesisScratch scratch;
+        mm::core::SynthesisOptions options;
         options.resampling = mode;
         options.threads = threads;
         mm::RgbImage out;
-        mm::dec::synthesize(face, srcs, params, options, scratch, out);
+        mm::core::synthesize(face, srcs, params, options, scratch, out);
         if (face.blocks.empty()) continue;  // a copy of source 0, by definition
         ASSERT_EQ(out.pixels, expected.pixels)
             << "trial " << trial << ", " << w << "x" << h << ", threads " << threads;

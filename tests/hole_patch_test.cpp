@@ -2,15 +2,15 @@
 // and every malformed patch is refused by name; the decoder puts exactly the
 // mosaic's tiles over the synthesised frame, clipped at the frame's edge; the
 // encoder sends tiles only where they pay for themselves.
-#include "hole_patch.h"
+#include "mm/core/hole_patch.h"
 
 #include <gtest/gtest.h>
 
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/stream.h"
-#include "mm/enc/keyframe_encoder.h"
-#include "mm/enc/metrics.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_source.h"
 
@@ -180,14 +180,14 @@ TEST(HolePatch, ParserSizesTheTileTableOnlyAfterCheckingTheCount) {
 
 TEST(HolePatch, MosaicIsAtMostTwiceItsTiles) {
   for (std::uint32_t n = 1; n < 5000; n += (n < 100 ? 1 : 37)) {
-    const mm::dec::MosaicSize m = mm::dec::patch_mosaic_size(n, 3);
+    const mm::core::MosaicSize m = mm::core::patch_mosaic_size(n, 3);
     const std::uint64_t slots = std::uint64_t(m.width / 8) * std::uint64_t(m.height / 8);
     EXPECT_GE(slots, n);
     EXPECT_LE(slots, 2 * std::uint64_t(n)) << n;
   }
   // The largest frame's full grid fits the 16384 limit.
   const std::uint32_t full = mm::bs::patch_tiles_across(16384, 3) * mm::bs::patch_tiles_across(16384, 3);
-  const mm::dec::MosaicSize m = mm::dec::patch_mosaic_size(full, 3);
+  const mm::core::MosaicSize m = mm::core::patch_mosaic_size(full, 3);
   EXPECT_LE(m.width, 16384);
   EXPECT_LE(m.height, 16384);
 }

@@ -19,15 +19,15 @@
 #include <utility>
 #include <vector>
 
-#include "keyframe_decoder.h"
-#include "mm/enc/keyframe_encoder.h"
+#include "mm/core/keyframe_decoder.h"
+#include "mm/encoder/keyframe_encoder.h"
 
 namespace {
 
 using mm::RgbImage;
-using mm::dec::decode_keyframe;
-using mm::dec::kKeyframeAv1;
-using mm::dec::kKeyframeLossless;
+using mm::core::decode_keyframe;
+using mm::core::kKeyframeAv1;
+using mm::core::kKeyframeLossless;
 using mm::enc::encode_keyframe;
 using mm::enc::EncodedKeyframe;
 using mm::enc::KeyframeSettings;
@@ -193,7 +193,7 @@ TEST(LosslessKeyframe, MedPredictorAndColourTransformByHand) {
   EXPECT_EQ(mm::enc::lossless_residuals(img), expected);
 
   RgbImage back;
-  mm::dec::lossless_reconstruct(expected.data(), 3, 2, back);
+  mm::core::lossless_reconstruct(expected.data(), 3, 2, back);
   expect_same(back, img);
 
   const EncodedKeyframe k = encode_keyframe(img, KeyframeSettings{});
@@ -206,14 +206,14 @@ TEST(LosslessKeyframe, MedPredictorAndColourTransformByHand) {
 TEST(LosslessKeyframe, MedPredictorEdgeRules) {
   // 2x2 plane: first row from the left, first column from above, (0,0) from 0.
   const std::uint8_t plane[4] = {50, 60, 70, 0};
-  EXPECT_EQ(mm::dec::med_predict(plane, 2, 0, 0), 0);
-  EXPECT_EQ(mm::dec::med_predict(plane, 2, 1, 0), 50);
-  EXPECT_EQ(mm::dec::med_predict(plane, 2, 0, 1), 50);
-  EXPECT_EQ(mm::dec::med_predict(plane, 2, 1, 1), 70);  // a70 b60 c50: c <= min -> max
-  const std::uint8_t edge[4] = {60, 60, 60, 0};         // a = b = c: all cases agree
-  EXPECT_EQ(mm::dec::med_predict(edge, 2, 1, 1), 60);
+  EXPECT_EQ(mm::core::med_predict(plane, 2, 0, 0), 0);
+  EXPECT_EQ(mm::core::med_predict(plane, 2, 1, 0), 50);
+  EXPECT_EQ(mm::core::med_predict(plane, 2, 0, 1), 50);
+  EXPECT_EQ(mm::core::med_predict(plane, 2, 1, 1), 70);  // a70 b60 c50: c <= min -> max
+  const std::uint8_t edge[4] = {60, 60, 60, 0};          // a = b = c: all cases agree
+  EXPECT_EQ(mm::core::med_predict(edge, 2, 1, 1), 60);
   const std::uint8_t mid[4] = {100, 200, 0, 0};  // a0 b200 c100: between -> 100
-  EXPECT_EQ(mm::dec::med_predict(mid, 2, 1, 1), 100);
+  EXPECT_EQ(mm::core::med_predict(mid, 2, 1, 1), 100);
 }
 
 // ---------------------------------------------------------------------- AV1

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "mm/enc/lattice_encoder.h"
-#include "mm/enc/metrics.h"
+#include "mm/encoder/lattice_encoder.h"
+#include "mm/encoder/metrics.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"

@@ -12,7 +12,7 @@
 
 #include "common/md5.h"
 #include "common/y4m_writer.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace {
 

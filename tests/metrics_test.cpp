@@ -1,7 +1,7 @@
 // PSNR and SSIM against values worked out from their definitions: exact
 // per-channel errors, masks, noise of growing amplitude, a naive double
 // precision SSIM written out here, and the sequence accumulator.
-#include "mm/enc/metrics.h"
+#include "mm/encoder/metrics.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // that fits, i.e. one step more keyframe quality would not.
 #include <gtest/gtest.h>
 
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "museum_source.h"
 
 namespace {

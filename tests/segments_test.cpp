@@ -7,7 +7,7 @@
 
 #include "mm/bitstream/concatenate.h"
 #include "mm/bitstream/stream.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_source.h"
 

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "cpu_features.h"
-#include "merge_two.h"
+#include "mm/core/cpu_features.h"
+#include "mm/core/merge_two.h"
 
 namespace {
 
@@ -40,21 +40,21 @@ Layers random_layers(std::size_t n, std::mt19937& rng) {
 
 #ifdef MM_HAVE_SSE41_KERNELS
 TEST(SimdKernels, MergeTwoSse41EqualsScalar) {
-  if (!(mm::dec::cpu_flags() & mm::dec::kCpuSse41)) GTEST_SKIP() << "no SSE4.1 on this machine";
+  if (!(mm::core::cpu_flags() & mm::core::kCpuSse41)) GTEST_SKIP() << "no SSE4.1 on this machine";
   std::mt19937 rng(77);
   std::size_t blends = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const std::size_t n = trial < 100 ? std::size_t(trial) : 100 + rng() % 5000;
     const Layers l = random_layers(n, rng);
     const std::uint32_t wa = 1 + std::uint32_t(rng() % 255), wb = 256 - wa;
-    const mm::dec::LayerView a{l.rgb[0].data(), l.label[0].data(), l.covered[0].data()};
-    const mm::dec::LayerView b{l.rgb[1].data(), l.label[1].data(), l.covered[1].data()};
+    const mm::core::LayerView a{l.rgb[0].data(), l.label[0].data(), l.covered[0].data()};
+    const mm::core::LayerView b{l.rgb[1].data(), l.label[1].data(), l.covered[1].data()};
     std::vector<std::uint8_t> rgb_s(3 * n), rgb_v(3 * n), cov_s(n), cov_v(n);
     std::vector<std::uint16_t> lab_s(n), lab_v(n);
     const std::size_t u_s =
-        mm::dec::merge_two_scalar(a, b, wa, wb, n, rgb_s.data(), cov_s.data(), lab_s.data());
+        mm::core::merge_two_scalar(a, b, wa, wb, n, rgb_s.data(), cov_s.data(), lab_s.data());
     const std::size_t u_v =
-        mm::dec::merge_two_sse41(a, b, wa, wb, n, rgb_v.data(), cov_v.data(), lab_v.data());
+        mm::core::merge_two_sse41(a, b, wa, wb, n, rgb_v.data(), cov_v.data(), lab_v.data());
     ASSERT_EQ(u_s, u_v) << "trial " << trial;
     ASSERT_EQ(rgb_s, rgb_v) << "trial " << trial << ", n " << n << ", wa " << wa;
     ASSERT_EQ(cov_s, cov_v) << "trial " << trial;
@@ -72,8 +72,8 @@ TEST(SimdKernels, ScalarOverrideIsHonoured) {
   // must leave no extension enabled.
   const char* forced = std::getenv("MMDEC_CPU");
   if (!forced) GTEST_SKIP() << "MMDEC_CPU not set";
-  EXPECT_EQ(mm::dec::cpu_flags(), 0u);
-  EXPECT_EQ(mm::dec::merge_two_for_cpu(), &mm::dec::merge_two_scalar);
+  EXPECT_EQ(mm::core::cpu_flags(), 0u);
+  EXPECT_EQ(mm::core::merge_two_for_cpu(), &mm::core::merge_two_scalar);
 }
 
 }  // namespace

@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "mm/enc/metrics.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"

@@ -11,7 +11,7 @@
 #include <set>
 
 #include "mm/bitstream/stream.h"
-#include "mm/enc/keyframe_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
 #include "museum_stream.h"
 #include "streaming_feed.h"
 

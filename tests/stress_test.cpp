@@ -16,14 +16,14 @@
 #include <tuple>
 
 #include "mm/bitstream/stream.h"
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/keyframe_encoder.h"
-#include "mm/enc/metrics.h"
-#include "mm/enc/reference.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
+#include "mm/encoder/metrics.h"
+#include "mm/encoder/reference.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_arc.h"
-#include "synthesize.h"
 
 // Heap accounting for the memory test: every operator new in this binary is
 // counted (the decoder's buffers are all std::vector; dav1d and zstd use
@@ -78,16 +78,16 @@ Quality quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
   mm::enc::PsnrAccumulator codec, exact, repeat;
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
   const int spacing = int(arc.frames.size()) - 1;
-  mm::dec::SynthesisScratch scratch;
-  mm::dec::SynthesisOptions options;
-  options.resampling = mm::dec::Resampling::bilinear;
+  mm::core::SynthesisScratch scratch;
+  mm::core::SynthesisOptions options;
+  options.resampling = mm::core::Resampling::bilinear;
   for (int k = 1; k < spacing; ++k) {
     const mm::RgbImage& truth = arc.frames[std::size_t(k)].color;
     const std::uint32_t t = enc.t[std::size_t(k - 1)];
     const auto* exact_params = enc.face.motion_model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr;
     mm::RgbImage out;
-    mm::dec::synthesize(enc.face, sources, mm::dec::face_params(enc.face, t, exact_params), options, scratch,
-                        out);
+    mm::core::synthesize(enc.face, sources, mm::core::face_params(enc.face, t, exact_params), options,
+                         scratch, out);
     codec.add(mm::enc::psnr(out, truth, mask));
     exact.add(mm::enc::psnr(
         mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth, mask));

@@ -1,6 +1,6 @@
 // The decoder's worker pool: every part of every job runs exactly once, on
 // any number of threads, and the pool can grow and shrink between jobs.
-#include "worker_pool.h"
+#include "mm/core/worker_pool.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 namespace {
 
 TEST(WorkerPool, EveryPartRunsOnceWhateverTheThreadCount) {
-  mm::dec::WorkerPool pool;
+  mm::core::WorkerPool pool;
   for (int threads : {1, 2, 3, 8, 2, 1, 4}) {
     pool.resize(threads);
     EXPECT_EQ(pool.threads(), threads);
@@ -24,7 +24,7 @@ TEST(WorkerPool, EveryPartRunsOnceWhateverTheThreadCount) {
 }
 
 TEST(WorkerPool, JobsSeeTheCallersData) {
-  mm::dec::WorkerPool pool;
+  mm::core::WorkerPool pool;
   pool.resize(3);
   std::vector<long> out(64);
   for (long base = 0; base < 200; ++base) {

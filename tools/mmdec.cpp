@@ -24,7 +24,7 @@
 #include "common/y4m_writer.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
-#include "mm/enc/metrics.h"
+#include "mm/encoder/metrics.h"
 
 namespace {
 

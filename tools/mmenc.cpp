@@ -12,8 +12,8 @@
 #include "common/cli_util.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
-#include "mm/enc/lattice_encoder.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/lattice_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <mutex>
 #include <vector>
 
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace mm::dec {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "frame_schedule.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
 #include "mmdec/mmdec.h"
 #include "picture_pool.h"
 

@@ -1,9 +1,9 @@
 #include "stream_decoder.h"
 
-#include "hole_patch.h"
-#include "keyframe_decoder.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/fixed_point.h"
+#include "mm/core/hole_patch.h"
+#include "mm/core/keyframe_decoder.h"
 
 namespace mm::dec {
 namespace {
@@ -26,8 +26,8 @@ const StreamDecoder::NodePicture* StreamDecoder::node_image(std::uint32_t id, st
   if (!bs::read_node(*chunk, node, error, header().alpha)) return nullptr;
   NodePicture pic;
   std::string why;
-  if (!decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(), int(header().width),
-                       int(header().height), pic.image, why, threads))
+  if (!core::decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(),
+                             int(header().width), int(header().height), pic.image, why, threads))
     return error = bs::describe(*chunk, id) + ": " + why, nullptr;
   if (header().alpha && !bs::decode_alpha_mask(node.alpha.data(), node.alpha.size(), int(header().width),
                                                int(header().height), pic.alpha, why))
@@ -79,17 +79,17 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
     sources[s] = &pic->image;
     if (s == 0) first = pic;
   }
-  SynthesisOptions options;
-  options.resampling = f->resampling == 1 ? Resampling::bilinear : Resampling::nearest;
+  core::SynthesisOptions options;
+  options.resampling = f->resampling == 1 ? core::Resampling::bilinear : core::Resampling::nearest;
   options.threads = threads;
   options.fill = !header().alpha;  // a sprite's holes stay transparent (spec.md 5.8)
   if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
     return error = bs::describe(*records_->face(face_id), face_id) +
                    ": a frame's projective params do not fit the face",
            false;
-  const SynthesisStats stats =
+  const core::SynthesisStats stats =
       synthesize(*f, std::span<const RgbImage* const>(sources, std::size_t(f->source_count)),
-                 face_params(*f, t, exact, t2), options, scratch_, out);
+                 core::face_params(*f, t, exact, t2), options, scratch_, out);
   alpha_.clear();
   if (header().alpha) {
     // Alpha is coverage: 255 where a block reached the pixel; a face
@@ -128,7 +128,7 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
   const bs::ChunkRef* chunk = records_->patch(index);
   if (!chunk) return error = "frame " + std::to_string(index) + ": its PTCH has not arrived", false;
   if (!bs::read_patch(*chunk, header(), patch, error) ||
-      !apply_hole_patch(patch, out, mosaic_, error, threads))
+      !core::apply_hole_patch(patch, out, mosaic_, error, threads))
     return false;
   clear_transparent(out);  // a patch sends colour, not alpha
   return true;

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "mm/bitstream/stream.h"
-#include "mm/image.h"
-#include "synthesize.h"
+#include "mm/common/image.h"
+#include "mm/core/synthesize.h"
 
 namespace mm::dec {
 
@@ -50,7 +50,7 @@ class StreamDecoder {
   const bs::StreamScanner* records_;
   std::deque<std::pair<std::uint32_t, NodePicture>> nodes_;  // most recent last
   std::deque<std::pair<std::uint32_t, bs::Face>> faces_;
-  SynthesisScratch scratch_;
+  core::SynthesisScratch scratch_;
   RgbImage mosaic_;  // a hole patch's decoded tiles
   std::vector<std::uint8_t> alpha_;
 };

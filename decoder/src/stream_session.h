@@ -11,7 +11,7 @@
 
 #include "chunk_input.h"
 #include "frame_schedule.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
 #include "stream_decoder.h"
 
 namespace mm::dec {

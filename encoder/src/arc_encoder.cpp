@@ -1,4 +1,4 @@
-#include "mm/enc/arc_encoder.h"
+#include "mm/encoder/arc_encoder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "mm/bitstream/block_list.h"
 #include "mm/bitstream/fixed_point.h"
-#include "mm/enc/correspondence.h"
+#include "mm/encoder/correspondence.h"
 #include "priority.h"
 #include "projective_model.h"
 #include "quadtree.h"
@@ -194,8 +194,8 @@ ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vect
     for (int k = 0; k < frames; ++k)
       enc.stats.priority_violations +=
           count_priority_violations(all, enc.face.motion_model, inbetween[std::size_t(k)],
-                                    dec::face_params(enc.face, enc.t[std::size_t(k)],
-                                                     model == 1 ? &enc.projective[std::size_t(k)] : nullptr),
+                                    core::face_params(enc.face, enc.t[std::size_t(k)],
+                                                      model == 1 ? &enc.projective[std::size_t(k)] : nullptr),
                                     ta.width, ta.height);
   }
   enc.face.source_count = 2;

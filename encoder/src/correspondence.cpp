@@ -1,4 +1,4 @@
-#include "mm/enc/correspondence.h"
+#include "mm/encoder/correspondence.h"
 
 #include <cmath>
 

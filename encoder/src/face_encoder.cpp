@@ -1,11 +1,11 @@
-#include "mm/enc/face_encoder.h"
+#include "mm/encoder/face_encoder.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "mm/bitstream/block_list.h"
-#include "mm/enc/correspondence.h"
+#include "mm/encoder/correspondence.h"
 #include "priority.h"
 #include "projective_model.h"
 #include "quadtree.h"

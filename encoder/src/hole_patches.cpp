@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "hole_patch.h"
-#include "keyframe_decoder.h"
+#include "mm/core/hole_patch.h"
+#include "mm/core/keyframe_decoder.h"
 
 namespace mm::enc {
 namespace {
@@ -32,8 +32,8 @@ double image_sse(const RgbImage& a, const RgbImage& b) {
 RgbImage decode(const EncodedKeyframe& coded, int width, int height) {
   RgbImage out;
   std::string error;
-  if (!dec::decode_keyframe(coded.codec, coded.payload.data(), coded.payload.size(), width, height, out,
-                            error))
+  if (!core::decode_keyframe(coded.codec, coded.payload.data(), coded.payload.size(), width, height, out,
+                             error))
     throw std::runtime_error("hole patch: the encoder's own mosaic does not decode: " + error);
   return out;
 }
@@ -48,7 +48,7 @@ struct Tile {
 // by repeating the last row and column, which costs the codec least.
 RgbImage pack(const std::vector<Tile>& tiles, const RgbImage& truth, int tile_log2) {
   const int side = 1 << tile_log2;
-  const dec::MosaicSize size = dec::patch_mosaic_size(std::uint32_t(tiles.size()), tile_log2);
+  const core::MosaicSize size = core::patch_mosaic_size(std::uint32_t(tiles.size()), tile_log2);
   const std::uint32_t columns = bs::patch_mosaic_columns(std::uint32_t(tiles.size()));
   RgbImage mosaic(size.width, size.height);
   for (std::size_t i = 0; i < tiles.size(); ++i) {

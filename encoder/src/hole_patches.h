@@ -9,8 +9,8 @@
 #include <optional>
 
 #include "mm/bitstream/syntax.h"
-#include "mm/enc/keyframe_encoder.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
+#include "mm/encoder/keyframe_encoder.h"
 
 namespace mm::enc {
 

@@ -1,4 +1,4 @@
-#include "mm/enc/keyframe_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
 
 #include <aom/aom_encoder.h>
 #include <aom/aomcx.h>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "keyframe_decoder.h"
+#include "mm/core/keyframe_decoder.h"
 
 namespace mm::enc {
 namespace {
@@ -220,7 +220,7 @@ std::vector<std::uint8_t> lossless_residuals(const RgbImage& image) {
     std::uint8_t* res = residuals.data() + k * n;
     for (std::size_t j = 0; j < h; ++j)
       for (std::size_t i = 0; i < w; ++i)
-        res[j * w + i] = static_cast<std::uint8_t>(plane[j * w + i] - dec::med_predict(plane, w, i, j));
+        res[j * w + i] = static_cast<std::uint8_t>(plane[j * w + i] - core::med_predict(plane, w, i, j));
   }
   return residuals;
 }
@@ -229,10 +229,10 @@ EncodedKeyframe encode_keyframe(const RgbImage& image, const KeyframeSettings& s
   check_image(image);
   EncodedKeyframe out;
   if (settings.lossless) {
-    out.codec = dec::kKeyframeLossless;
+    out.codec = core::kKeyframeLossless;
     out.payload = encode_lossless(image, settings.zstd_level);
   } else {
-    out.codec = dec::kKeyframeAv1;
+    out.codec = core::kKeyframeAv1;
     out.payload = encode_av1(image, settings);
   }
   return out;

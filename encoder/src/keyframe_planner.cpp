@@ -5,8 +5,8 @@
 #include <map>
 
 #include "mm/bitstream/block_list.h"
-#include "mm/enc/metrics.h"
-#include "synthesize.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/metrics.h"
 
 namespace mm::enc {
 namespace {
@@ -54,17 +54,17 @@ struct ArcQuality {
 ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::size_t b,
                  const SequenceSettings& settings) {
   const RgbImage* sources[2] = {&cache.get(a).color, &cache.get(b).color};
-  dec::SynthesisScratch scratch;
-  dec::SynthesisOptions options;
-  options.resampling = settings.bilinear ? dec::Resampling::bilinear : dec::Resampling::nearest;
+  core::SynthesisScratch scratch;
+  core::SynthesisOptions options;
+  options.resampling = settings.bilinear ? core::Resampling::bilinear : core::Resampling::nearest;
   options.fill = !settings.alpha;  // a sprite's decoder fills nothing: holes stay black, as the truth is
   ArcQuality q;
   RgbImage out;
   for (std::size_t f = a + 1; f < b; ++f) {
     const std::size_t k = f - a - 1;
     const auto* exact = arc.face.motion_model == 1 ? &arc.projective[k] : nullptr;
-    const dec::SynthesisStats st = dec::synthesize(
-        arc.face, sources, dec::face_params(arc.face, arc.t[k], exact), options, scratch, out);
+    const core::SynthesisStats st = core::synthesize(
+        arc.face, sources, core::face_params(arc.face, arc.t[k], exact), options, scratch, out);
     const Psnr p = psnr(out, cache.get(f).color);
     q.worst_psnr = std::min(q.worst_psnr, p.rgb);
     q.sse += p.mse_rgb * 3.0 * double(p.pixels);

@@ -9,8 +9,8 @@
 #include <functional>
 #include <vector>
 
-#include "mm/enc/arc_encoder.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 
 namespace mm::enc {
 

@@ -1,4 +1,4 @@
-#include "mm/enc/lattice_encoder.h"
+#include "mm/encoder/lattice_encoder.h"
 
 #include <chrono>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <string>
 
 #include "mm/bitstream/stream.h"
-#include "mm/enc/face_encoder.h"
+#include "mm/encoder/face_encoder.h"
 #include "record_fields.h"
 
 namespace mm::enc {

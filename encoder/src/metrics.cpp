@@ -1,4 +1,4 @@
-#include "mm/enc/metrics.h"
+#include "mm/encoder/metrics.h"
 
 #include <cmath>
 #include <limits>

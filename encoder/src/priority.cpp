@@ -48,7 +48,7 @@ void order_back_to_front(std::vector<PrioritisedBlock>& blocks) {
 }
 
 std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, std::uint8_t motion_model,
-                                      const Camera& camera, const dec::FrameParams& params, int width,
+                                      const Camera& camera, const core::FrameParams& params, int width,
                                       int height) {
   const std::size_t n = std::size_t(width) * std::size_t(height);
   constexpr double kNone = -1;
@@ -58,7 +58,7 @@ std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& block
     const bs::Block& b = p.block;
     const double depth = p.world.w == 0 ? std::numeric_limits<double>::max() : -(to_camera * p.world).z;
     std::int32_t dx16 = 0, dy16 = 0;
-    if (!dec::block_displacement(b, width, height, motion_model, params.sources[b.source], dx16, dy16))
+    if (!core::block_displacement(b, width, height, motion_model, params.sources[b.source], dx16, dy16))
       continue;
     const int round = bs::kOffsetOne / 2;
     const std::int64_t dx = (std::int64_t(dx16) + round) >> bs::kOffsetFracBits;

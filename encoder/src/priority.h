@@ -7,9 +7,9 @@
 #include <glm/glm.hpp>
 #include <vector>
 
-#include "block_mover.h"
 #include "mm/bitstream/syntax.h"
-#include "mm/camera.h"
+#include "mm/common/camera.h"
+#include "mm/core/block_mover.h"
 
 namespace mm::enc {
 
@@ -38,7 +38,7 @@ void order_back_to_front(std::vector<PrioritisedBlock>& blocks);
 // shows a different surface than a per-pixel depth test in `camera` would.
 // Blocks of one surface (depths within 1/16) count as the same.
 std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, std::uint8_t motion_model,
-                                      const Camera& camera, const dec::FrameParams& params, int width,
+                                      const Camera& camera, const core::FrameParams& params, int width,
                                       int height);
 
 }  // namespace mm::enc

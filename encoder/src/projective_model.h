@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "mm/bitstream/fixed_point.h"
-#include "mm/camera.h"
+#include "mm/common/camera.h"
 
 namespace mm::enc {
 

@@ -11,8 +11,8 @@
 #include <glm/glm.hpp>
 #include <vector>
 
-#include "mm/enc/correspondence.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
+#include "mm/encoder/correspondence.h"
 
 namespace mm::enc {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 
 #include "mm/bitstream/syntax.h"
-#include "mm/camera.h"
-#include "mm/enc/sequence_encoder.h"
+#include "mm/common/camera.h"
+#include "mm/encoder/sequence_encoder.h"
 
 namespace mm::enc {
 

@@ -1,14 +1,14 @@
-#include "mm/enc/reference.h"
+#include "mm/encoder/reference.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "block_mover.h"
-#include "canvas.h"
-#include "hole_fill.h"
 #include "mm/bitstream/fixed_point.h"
-#include "mm/enc/correspondence.h"
+#include "mm/core/block_mover.h"
+#include "mm/core/canvas.h"
+#include "mm/core/hole_fill.h"
+#include "mm/encoder/correspondence.h"
 #include "priority.h"
 
 namespace mm::enc {
@@ -20,13 +20,13 @@ std::uint16_t label_of(double depth, double nearest) {
   return std::uint16_t(std::lround(std::clamp(nearest / depth, 0.0, 1.0) * 65535.0));
 }
 
-ReferenceResult finish(dec::Canvas& canvas, std::uint32_t t) {
-  const dec::FrameParams params = dec::arc_params(t);
-  const std::uint32_t weights[dec::kMaxSources] = {params.sources[0].weight, params.sources[1].weight, 0};
+ReferenceResult finish(core::Canvas& canvas, std::uint32_t t) {
+  const core::FrameParams params = core::arc_params(t);
+  const std::uint32_t weights[core::kMaxSources] = {params.sources[0].weight, params.sources[1].weight, 0};
   ReferenceResult r;
   r.uncovered = canvas.resolve(weights, r.image);
   r.coverage_before_fill = canvas.coverage();
-  dec::fill_holes(r.image, canvas.coverage(), canvas.labels());
+  core::fill_holes(r.image, canvas.coverage(), canvas.labels());
   return r;
 }
 
@@ -36,7 +36,7 @@ ReferenceResult exact_reprojection(const SourceView& a, const SourceView& b, con
                                    std::uint32_t t, bool use_b) {
   const glm::dmat4 to_target = glm::inverse(target.cam_to_world);
   const int w = a.color->width, h = a.color->height;
-  dec::Canvas canvas;
+  core::Canvas canvas;
   canvas.reset(w, h, 2);
   // Labels relative to a fixed near depth keep both sources comparable.
   constexpr double kNear = 0.01;
@@ -84,7 +84,7 @@ void morph_maps(const SourceView& a, const SourceView& b, MorphMap& a_to_b, Morp
 ReferenceResult zbuffer_warp(const RgbImage& a, const MorphMap& a_to_b, const RgbImage& b,
                              const MorphMap& b_to_a, std::uint32_t t) {
   const int w = a.width, h = a.height;
-  dec::Canvas canvas;
+  core::Canvas canvas;
   canvas.reset(w, h, 2);
   const float ft = float(t) / float(bs::kTOne);
   for (int src = 0; src < 2; ++src) {

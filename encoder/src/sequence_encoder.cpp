@@ -1,4 +1,4 @@
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,12 +6,12 @@
 #include <stdexcept>
 
 #include "hole_patches.h"
-#include "keyframe_decoder.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/stream.h"
+#include "mm/core/keyframe_decoder.h"
+#include "mm/core/synthesize.h"
 #include "record_fields.h"
-#include "synthesize.h"
 
 namespace mm::enc {
 std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint) {
@@ -205,17 +205,17 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
   RgbImage truth;
   DepthImage depth;
   std::vector<RgbImage> decoded(2);
-  dec::SynthesisScratch scratch;
-  dec::SynthesisOptions options;
-  options.resampling = settings.bilinear ? dec::Resampling::bilinear : dec::Resampling::nearest;
+  core::SynthesisScratch scratch;
+  core::SynthesisOptions options;
+  options.resampling = settings.bilinear ? core::Resampling::bilinear : core::Resampling::nearest;
   RgbImage out;
   std::vector<std::uint8_t> holes(std::size_t(source.width) * std::size_t(source.height));
   for (std::size_t k = 0; k + 1 < plan.keys.size(); ++k) {
     for (std::size_t s = 0; s < 2; ++s) {
       std::string error;
       const EncodedKeyframe& c = coded[k + s];
-      if (!dec::decode_keyframe(c.codec, c.payload.data(), c.payload.size(), source.width, source.height,
-                                decoded[s], error))
+      if (!core::decode_keyframe(c.codec, c.payload.data(), c.payload.size(), source.width, source.height,
+                                 decoded[s], error))
         throw std::runtime_error("keyframe " + std::to_string(k + s) + " does not decode: " + error);
     }
     const RgbImage* sources[2] = {&decoded[0], &decoded[1]};
@@ -223,13 +223,13 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
     for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
       const std::size_t i = f - plan.keys[k] - 1;
       const auto* exact = arc.face.motion_model == 1 ? &arc.projective[i] : nullptr;
-      const dec::SynthesisStats st = dec::synthesize(
-          arc.face, sources, dec::face_params(arc.face, arc.t[i], exact), options, scratch, out);
+      const core::SynthesisStats st = core::synthesize(
+          arc.face, sources, core::face_params(arc.face, arc.t[i], exact), options, scratch, out);
       // A hole: no source's block reached the pixel, so the fill guessed. (A
       // face without blocks copies source 0 and has none.)
       std::fill(holes.begin(), holes.end(), std::uint8_t{0});
       if (!st.copied) {
-        const dec::Layer &l0 = scratch.canvas.layer(0), &l1 = scratch.canvas.layer(1);
+        const core::Layer &l0 = scratch.canvas.layer(0), &l1 = scratch.canvas.layer(1);
         for (std::size_t p = 0; p < holes.size(); ++p) holes[p] = !l0.covered[p] && !l1.covered[p];
       }
       source.load(f, truth, depth);

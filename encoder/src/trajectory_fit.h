@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "mm/enc/correspondence.h"
+#include "mm/encoder/correspondence.h"
 
 namespace mm::enc {
 

@@ -38,14 +38,14 @@
 #include <string>
 #include <vector>
 
-#include "block_mover.h"
 #include "io/image_io.h"
 #include "mm/bitstream/stream.h"
-#include "mm/camera.h"
-#include "mm/enc/face_encoder.h"
+#include "mm/common/camera.h"
+#include "mm/core/block_mover.h"
+#include "mm/core/synthesize.h"
+#include "mm/encoder/face_encoder.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
-#include "synthesize.h"
 
 namespace {
 
@@ -354,10 +354,10 @@ int main(int argc, char** argv) {
   const std::vector<glm::dvec2> pts = light_points(o.lights);
   const std::size_t n = rec.world.size();
   std::vector<float> lit_interp(n, 0), lit_render(n, 0), lit_corners(n, 0);
-  mm::dec::SynthesisOptions so;
-  so.resampling = mm::dec::Resampling::nearest;
+  mm::core::SynthesisOptions so;
+  so.resampling = mm::core::Resampling::nearest;
   so.threads = o.threads;
-  mm::dec::SynthesisScratch scratch;
+  mm::core::SynthesisScratch scratch;
   double s_interp = 0, s_render = 0, s_test = 0, depth_err = 0;
   std::size_t depth_bad = 0, depth_px = 0;
   for (const glm::dvec2& uv : pts) {
@@ -372,8 +372,8 @@ int main(int argc, char** argv) {
     const mm::RgbImage* srcs[3] = {&corner_code[tri[f][0]], &corner_code[tri[f][1]], &corner_code[tri[f][2]]};
     auto ti = Clock::now();
     mm::RgbImage code;
-    mm::dec::synthesize(faces[f], std::span<const mm::RgbImage* const>(srcs, 3),
-                        mm::dec::face_params(faces[f], t, nullptr, t2), so, scratch, code);
+    mm::core::synthesize(faces[f], std::span<const mm::RgbImage* const>(srcs, 3),
+                         mm::core::face_params(faces[f], t, nullptr, t2), so, scratch, code);
     const int nearest_corner = (uv.x < 0.5 ? 0 : 1) + (uv.y < 0.5 ? 0 : 2);
     const mm::DepthImage interp = o.maps == "nearest" ? corner_depth[nearest_corner] : decode_depth(code);
     s_interp += seconds_since(ti);

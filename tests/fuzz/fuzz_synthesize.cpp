@@ -12,7 +12,7 @@
 #include "fuzz_decode.h"
 #include "mm/bitstream/block_list.h"
 #include "mm/bitstream/byte_io.h"
-#include "synthesize.h"
+#include "mm/core/synthesize.h"
 
 namespace {
 
@@ -71,12 +71,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     sources[s] = &images[s];
   }
   const std::span<const mm::RgbImage* const> span(sources, face.source_count);
-  mm::dec::SynthesisOptions options;
-  options.resampling = sp.resampling ? mm::dec::Resampling::bilinear : mm::dec::Resampling::nearest;
+  mm::core::SynthesisOptions options;
+  options.resampling = sp.resampling ? mm::core::Resampling::bilinear : mm::core::Resampling::nearest;
 
-  mm::dec::SynthesisScratch fresh;
+  mm::core::SynthesisScratch fresh;
   mm::RgbImage view;
-  mm::dec::synthesize(face, span, mm::dec::face_params(face, sp.t, nullptr, sp.t2), options, fresh, view);
+  mm::core::synthesize(face, span, mm::core::face_params(face, sp.t, nullptr, sp.t2), options, fresh, view);
   if (view.width != int(p.width) || view.height != int(p.height) ||
       view.pixels.size() != std::size_t(p.width) * p.height * 3)
     mm::fuzz::fail("synthesize made a view of the wrong size");
@@ -84,12 +84,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Another view first (t and t2 swapped, or t mirrored for an arc), then
   // this one again into what that left behind.
   const std::uint32_t other_t = face.source_count == 3 ? sp.t2 : mm::bs::kTOne - sp.t;
-  mm::dec::SynthesisScratch dirty;
+  mm::core::SynthesisScratch dirty;
   mm::RgbImage again;
   const std::uint32_t other_t2 = face.source_count == 3 ? sp.t : 0;
-  mm::dec::synthesize(face, span, mm::dec::face_params(face, other_t, nullptr, other_t2), options, dirty,
-                      again);
-  mm::dec::synthesize(face, span, mm::dec::face_params(face, sp.t, nullptr, sp.t2), options, dirty, again);
+  mm::core::synthesize(face, span, mm::core::face_params(face, other_t, nullptr, other_t2), options, dirty,
+                       again);
+  mm::core::synthesize(face, span, mm::core::face_params(face, sp.t, nullptr, sp.t2), options, dirty, again);
   if (again.pixels != view.pixels) mm::fuzz::fail("a view depends on the scratch it was made in");
   return 0;
 }

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "canvas.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
+#include "mm/core/canvas.h"
 
 namespace mm::test {
 
@@ -42,17 +42,17 @@ inline void fill_holes_reference(RgbImage& image, std::vector<std::uint8_t>& cov
       for (int pair = 0; pair < 2; ++pair) {
         const int p = 2 * pair, q = p + 1;
         if (c[p] == kNone || c[q] == kNone || dist[p] + dist[q] > kCrackSpan) continue;
-        if (!dec::same_surface(label(p), label(q))) continue;
+        if (!core::same_surface(label(p), label(q))) continue;
         farthest = std::min(farthest, std::min(label(p), label(q)));
         use[p] = use[q] = true;
       }
       const bool crack = use[0] || use[2];
       if (use[0] && use[2])
-        for (int k = 0; k < 4; ++k) use[k] = dec::same_surface(label(k), farthest);
+        for (int k = 0; k < 4; ++k) use[k] = core::same_surface(label(k), farthest);
       if (!crack) {
         for (int k = 0; k < 4; ++k)
           if (c[k] != kNone) farthest = std::min(farthest, label(k));
-        for (int k = 0; k < 4; ++k) use[k] = c[k] != kNone && dec::same_surface(label(k), farthest);
+        for (int k = 0; k < 4; ++k) use[k] = c[k] != kNone && core::same_surface(label(k), farthest);
       }
       if (!(use[0] || use[1] || use[2] || use[3])) continue;
       std::uint32_t sum[3] = {0, 0, 0}, total = 0;

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "mm/enc/source.h"
+#include "mm/encoder/source.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 

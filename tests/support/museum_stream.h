@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "mm/enc/sequence_encoder.h"
+#include "mm/encoder/sequence_encoder.h"
 #include "museum_source.h"
 
 namespace mm::testing {

@@ -9,7 +9,7 @@
 
 #include "mm/bitstream/fixed_point.h"
 #include "mm/bitstream/syntax.h"
-#include "mm/enc/correspondence.h"
+#include "mm/encoder/correspondence.h"
 
 namespace mm::testing {
 

@@ -3,7 +3,7 @@
 // made, so interpolation moves sharp samples instead of blurred ones.
 #pragma once
 
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace mm::cli {
 

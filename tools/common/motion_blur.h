@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/motion_extent.h"
-#include "mm/image.h"
+#include "mm/common/image.h"
 #include "mmdec/mmdec.h"
 
 namespace mm::cli {

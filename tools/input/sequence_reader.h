@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "mm/camera.h"
-#include "mm/image.h"
+#include "mm/common/camera.h"
+#include "mm/common/image.h"
 
 namespace mm::input {
 

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "mm/image.h"
+#include "mm/common/image.h"
 
 namespace mm::io {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "mm/camera.h"
+#include "mm/common/camera.h"
 
 namespace mm::scene {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "mm/camera.h"
-#include "mm/image.h"
+#include "mm/common/camera.h"
+#include "mm/common/image.h"
 
 namespace mm::scene {
 

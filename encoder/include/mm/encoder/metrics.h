@@ -1,0 +1,58 @@
+// Image quality metrics for judging the encoder: PSNR (optionally masked) and
+// SSIM between a decoded frame and its reference, plus an accumulator that
+// combines PSNR over a sequence the honest way (from the total squared error).
+// All functions throw std::invalid_argument, naming both sizes, when the two
+// images differ in size (or a buffer does not match its width and height).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "mm/common/image.h"
+
+namespace mm::enc {
+
+// PSNR in dB with peak 255. `rgb` comes from `mse_rgb`, the MSE over all three
+// channels together (not the mean of the per-channel PSNRs). A zero error gives
+// +infinity; `pixels` is how many pixels were compared, and when it is 0 every
+// value is NaN.
+struct Psnr {
+  double r = 0, g = 0, b = 0, rgb = 0;
+  double mse_rgb = 0;
+  std::size_t pixels = 0;
+};
+
+// Optional mask: only pixels with mask[i] != 0 count, i = y * width + x (so the
+// mask has width * height entries, otherwise std::invalid_argument).
+Psnr psnr(const RgbImage& test, const RgbImage& reference, const std::vector<std::uint8_t>* mask = nullptr);
+
+// Mean SSIM (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5, K1 = 0.01,
+// K2 = 0.03, L = 255), computed per channel in double precision and averaged
+// over R, G and B. Unlike the reference MATLAB code (which keeps only windows
+// fully inside the image) the map covers the whole image: windows are extended
+// past the border by OpenCV's default BORDER_REFLECT_101 (dcb|abcd|cba).
+// Identical images give 1; empty images give NaN.
+double ssim(const RgbImage& test, const RgbImage& reference);
+
+// Combines the PSNR of several frames. total() is the PSNR of the summed
+// squared error over all pixels of all frames (frames weighted by their pixel
+// count), which is what a sequence PSNR should be: the mean of per-frame PSNRs
+// (mean_of_frame_psnr, kept for comparison) hides bad frames behind good ones
+// and becomes +infinity as soon as one frame is exact. Frames with pixels == 0
+// are ignored.
+struct PsnrAccumulator {
+  void add(const Psnr& p);
+  Psnr total() const;                 // NaN values and pixels == 0 when nothing was added
+  double mean_of_frame_psnr() const;  // mean of the frames' `rgb`; NaN when empty
+  std::size_t frames() const { return frames_; }
+
+ private:
+  double sse_[3] = {0, 0, 0};  // per channel, recovered from each frame's dB (Psnr keeps no channel MSE)
+  double sse_rgb_ = 0;         // from mse_rgb, exact
+  std::size_t pixels_ = 0;
+  std::size_t frames_ = 0;
+  double frame_psnr_sum_ = 0;
+};
+
+}  // namespace mm::enc

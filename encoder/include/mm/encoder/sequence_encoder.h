@@ -1,0 +1,104 @@
+// Encodes a whole sequence into one stream: keyframes every `keyint` frames
+// (and at the last frame), an arc between each pair of neighbouring
+// keyframes, and a frame record per frame.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "mm/encoder/arc_encoder.h"
+#include "mm/encoder/keyframe_encoder.h"
+#include "mm/encoder/source.h"
+
+namespace mm::enc {
+
+struct SequenceSettings {
+  int keyint = 8;
+  // --keyint auto: keyframes only where the in-betweens would otherwise
+  // fall short, at most max_keyint frames apart. An arc is long enough while
+  // its worst in-between reaches psnr_target (dB); where the scene keeps
+  // interpolation below that (fine point-sampled texture caps every method
+  // well below the keyframes), while any in-between misses at most
+  // hole_limit more of the frame than the shortest arc from the same
+  // keyframe does (holes that arc has are untrackable pixels, counted up to
+  // 5%) and it stays within psnr_drop dB of that arc.
+  bool adaptive_keyframes = false;
+  // With adaptive_keyframes: place them by rate and distortion instead (the
+  // arc length with the lowest cost per frame at the keyframe codec's
+  // exchange rate between bits and error; psnr_target is then not used).
+  bool rd_keyframes = false;
+  double psnr_target = 35.0;
+  double psnr_drop = 4.0;
+  double hole_limit = 0.01;
+  int max_keyint = 64;
+  ArcSettings arc = [] {
+    ArcSettings a;
+    a.motion_model = -1;  // per arc, whichever model is closer
+    return a;
+  }();
+  KeyframeSettings keyframe;
+  // A size target for the whole stream, bytes (0: none). Keyframes are placed
+  // as above; the search then picks the highest keyframe quality whose
+  // stream fits. Needs lossy keyframes.
+  std::size_t target_bytes = 0;
+  // Sent pixels (hole patches): tiles of an in-between that hold holes (no
+  // block arrived: the fill guessed), coded with the keyframe codec where the
+  // fill misses by more than they cost, priced by the keyframe codec's own
+  // rate-distortion slope times patch_lambda (higher: fewer patches). With
+  // patch_any_tile, any tile may be sent (a coded correction for regions that
+  // interpolation gets wrong, e.g. aliased texture). Off with a size target.
+  bool hole_patches = false;  // measured: on by default they cost more rate than they give
+  // The quadtree by rate and distortion (ArcSettings::rd_lambda) at the
+  // keyframe codec's rate-distortion slope times map_lambda, instead of by
+  // arc.threshold_px.
+  bool rd_quadtree = false;
+  double map_lambda = 1.0;
+  bool patch_any_tile = false;
+  int patch_tile_log2 = 4;
+  double patch_lambda = 1.0;
+  bool bilinear = true;  // the faces' resampling
+  // A sprite (paper 4.4): the frames show one object; pixels whose depth is
+  // kTransparentDepth are not part of it. The stream has alpha: blocks carry
+  // only the object's pixels, each keyframe an alpha mask, and the decoder
+  // fills no holes. Not with hole patches.
+  bool alpha = false;
+  std::uint32_t fps_num = 30, fps_den = 1;
+  int zstd_level = 19;  // block lists
+};
+
+// What the encoder needs of the input, frame by frame.
+struct FrameSource {
+  std::size_t frame_count = 0;
+  int width = 0, height = 0;
+  std::function<Camera(std::size_t)> camera;
+  // Colour and depth of a frame that becomes a keyframe (with
+  // SequenceSettings::alpha: depth kTransparentDepth and colour 0 where the
+  // pixel is not part of the object).
+  std::function<void(std::size_t, RgbImage&, DepthImage&)> load;
+  // Lattice position of a frame, for the informative node record.
+  std::function<std::pair<int, int>(std::size_t)> lattice;
+};
+
+struct SequenceStats {
+  std::size_t frames = 0, keyframes = 0, faces = 0;
+  std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
+  std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
+  std::size_t priority_violations = 0;
+  std::size_t patched_frames = 0, patch_tiles = 0, patch_candidates = 0;
+  double rd_lambda = 0;        // the keyframe codec's slope: squared error per bit
+  std::size_t arcs_tried = 0;  // by the keyframe planner
+  int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
+  bool target_met = true;      // with target_bytes: false when even quality 0 is larger
+  double seconds = 0;
+  std::vector<std::size_t> keyframe_indices;
+};
+
+using EncodeProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint);
+
+std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& settings,
+                                          SequenceStats& stats, const EncodeProgress& progress = {});
+
+}  // namespace mm::enc
