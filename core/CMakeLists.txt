@@ -14,7 +14,7 @@ mm_codec_library(mm_core SOURCES
   src/cpu_features.cpp
   src/frame_params.cpp
   src/hole_fill.cpp
-  src/hole_patch.cpp
+  src/hole_patch_decoder.cpp
   src/keyframe_decoder.cpp
   src/merge_two.cpp
   src/merge_two_sse41.cpp

@@ -2,14 +2,13 @@
 // and every malformed patch is refused by name; the decoder puts exactly the
 // mosaic's tiles over the synthesised frame, clipped at the frame's edge; the
 // encoder sends tiles only where they pay for themselves.
-#include "mm/core/hole_patch.h"
-
 #include <gtest/gtest.h>
 
+#include "mm/analysis/metrics.h"
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/stream.h"
+#include "mm/core/hole_patch_decoder.h"
 #include "mm/encoder/keyframe_encoder.h"
-#include "mm/encoder/metrics.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_source.h"
@@ -211,12 +210,12 @@ Encoded encode(const mm::testing::MuseumSequence& seq, bool patches, double lamb
 }
 
 double inbetween_psnr(const Bytes& b, const mm::testing::MuseumSequence& seq, int keyint) {
-  mm::enc::PsnrAccumulator acc;
+  mm::analysis::PsnrAccumulator acc;
   for (std::uint32_t i = 0; i < seq.frames.size(); ++i) {
     if (i % std::uint32_t(keyint) == 0) continue;
     mm::RgbImage img = seq.frames[i].color;
     img.pixels = decode(b, i);
-    acc.add(mm::enc::psnr(img, seq.frames[i].color));
+    acc.add(mm::analysis::psnr(img, seq.frames[i].color));
   }
   return acc.total().rgb;
 }

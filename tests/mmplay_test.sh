@@ -5,6 +5,9 @@
 # (exactly: mmplay puts the decoded RGB on screen unchanged, each pixel
 # --scale x --scale times). Also its errors, --help, playback to the end, and
 # --screenshot. Exits 77 (skipped) only when Xvfb is not installed.
+# Nothing here depends on speed: every wait polls for what it waits for, up
+# to a generous limit (a loaded machine, a build beside the test), and
+# playback is checked by frames that advance, not by how fast.
 # Usage: mmplay_test.sh BIN_DIR WORK_DIR SOURCE_DIR
 set -euo pipefail
 bin=$1
@@ -12,6 +15,7 @@ work=$2
 src=$3
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
+limit=60  # seconds any one wait may take before the test fails
 orbit=$src/conformance/streams/av1_orbit_quadratic.mmv  # 96x64, 17 frames: keyframes 0 and 16
 slide=$src/conformance/streams/lossless_slide_linear.mmv  # 96x64, 9 frames
 
@@ -49,13 +53,15 @@ cleanup() {
   wait 2> /dev/null || true
 }
 trap cleanup EXIT
-for _ in $(seq 100); do
+deadline=$((SECONDS + limit))
+while ((SECONDS < deadline)); do
   [ -s display.txt ] && break
   kill -0 "$xvfb_pid" 2> /dev/null || fail "Xvfb did not start: $(cat xvfb.log)"
   sleep 0.1
 done
 [ -s display.txt ] || fail "Xvfb did not report its display"
 export DISPLAY=:$(head -1 display.txt)
+export SDL_VIDEODRIVER=x11  # on screen or an error: never the silent fallback to memory
 
 # The reference pictures: every frame as PNG, then raw RGB.
 "$bin/mmdec" "$orbit" -o orbit_frames -q
@@ -90,7 +96,8 @@ start_player() {  # args...: starts mmplay, waits for its window
   "$bin/mmplay" "$@" > player.log 2>&1 &
   player_pid=$!
   wid=
-  for _ in $(seq 100); do
+  local deadline=$((SECONDS + limit))
+  while ((SECONDS < deadline)); do
     wid=$(xdotool search --onlyvisible --name '^mmplay' 2> /dev/null | head -1) || true
     [ -n "$wid" ] && break
     kill -0 "$player_pid" 2> /dev/null || fail "mmplay $* exited: $(cat player.log)"
@@ -100,8 +107,8 @@ start_player() {  # args...: starts mmplay, waits for its window
 }
 title() { xdotool getwindowname "$wid"; }
 wait_title() {  # REGEX: the title (set once the picture is on screen) matches
-  local t
-  for _ in $(seq 100); do
+  local t deadline=$((SECONDS + limit))
+  while ((SECONDS < deadline)); do
     t=$(title)
     [[ $t =~ $1 ]] && return 0
     sleep 0.1
@@ -111,7 +118,8 @@ wait_title() {  # REGEX: the title (set once the picture is on screen) matches
 capture() { import -window "$wid" -depth 8 "rgb:$1"; }
 stop_player() {
   xdotool windowfocus --sync "$wid" key q
-  for _ in $(seq 50); do
+  local deadline=$((SECONDS + limit))
+  while ((SECONDS < deadline)); do
     kill -0 "$player_pid" 2> /dev/null || break
     sleep 0.1
   done
@@ -158,10 +166,28 @@ stop_player
 echo "mmplay_test: a drag shows face $face at t $t/65536 exactly as mmdec synthesises it"
 
 # 3. Playback: to the end and out (--autoexit), and looping (the title moves on).
-timeout 30 "$bin/mmplay" "$orbit" --fps 100 --autoexit || fail "playing to the end failed"
-start_player "$orbit" --loop --fps 100
-seen=$(for _ in $(seq 20); do title; sleep 0.05; done | sort -u | wc -l)
-[ "$seen" -ge 3 ] || fail "the title changed $seen times in a second of playback"
+# Looping is checked by progress: the title's frame number must move on by
+# at least 5 frames (counted modulo the 17 frames, so wrapping around counts)
+# within the limit, however slowly the machine plays.
+timeout $((2 * limit)) "$bin/mmplay" "$orbit" --fps 100 --autoexit || fail "playing to the end failed"
+start_player "$orbit" --loop --fps 20
+frame_shown() {  # the frame number in the title, or nothing between frames
+  [[ $(title) =~ ^mmplay.*frame\ ([0-9]+)\ of\ 17 ]] && echo "${BASH_REMATCH[1]}"
+  return 0
+}
+advanced=0
+last=
+deadline=$((SECONDS + limit))
+while ((advanced < 5 && SECONDS < deadline)); do
+  kill -0 "$player_pid" 2> /dev/null || fail "mmplay --loop stopped: $(cat player.log)"
+  now=$(frame_shown)
+  if [ -n "$now" ]; then
+    [ -z "$last" ] || advanced=$((advanced + (now - last + 17) % 17))
+    last=$now
+  fi
+  sleep 0.05
+done
+((advanced >= 5)) || fail "in ${limit} s of looped playback the frame advanced by $advanced (title: '$(title)')"
 kill -0 "$player_pid" || fail "mmplay --loop stopped"
 stop_player
 echo "mmplay_test: plays to the end and loops"

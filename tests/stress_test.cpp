@@ -1,8 +1,9 @@
 // Numerical stress (ctest -L stress): depths at the edges of float, NaN and
 // negative depths, points behind the camera, extreme fields of view, offsets
-// across the whole frame, t out of range, a 10,001-frame sequence, 1x1 frames
-// and an 8192x8192 frame. Each test
-// asserts a bound, not only that nothing crashed.
+// across the whole frame, a turn of nearly 90 degrees, all-sky views, t out
+// of range, a 10,001-frame sequence, 1x1, 1x64 and 64x1 frames, a keyframe
+// every frame and an 8192x8192 frame. Each test asserts a bound, not only
+// that nothing crashed.
 #include <gtest/gtest.h>
 #include <malloc.h>
 
@@ -15,12 +16,12 @@
 #include <numbers>
 #include <tuple>
 
+#include "mm/analysis/metrics.h"
+#include "mm/analysis/reference.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/synthesize.h"
 #include "mm/encoder/arc_encoder.h"
 #include "mm/encoder/keyframe_encoder.h"
-#include "mm/encoder/metrics.h"
-#include "mm/encoder/reference.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_arc.h"
@@ -75,7 +76,7 @@ struct Quality {
 
 Quality quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
                 const std::vector<std::uint8_t>* mask = nullptr) {
-  mm::enc::PsnrAccumulator codec, exact, repeat;
+  mm::analysis::PsnrAccumulator codec, exact, repeat;
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
   const int spacing = int(arc.frames.size()) - 1;
   mm::core::SynthesisScratch scratch;
@@ -88,10 +89,10 @@ Quality quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
     mm::RgbImage out;
     mm::core::synthesize(enc.face, sources, mm::core::face_params(enc.face, t, exact_params), options,
                          scratch, out);
-    codec.add(mm::enc::psnr(out, truth, mask));
-    exact.add(mm::enc::psnr(
-        mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth, mask));
-    repeat.add(mm::enc::psnr(2 * k <= spacing ? *sources[0] : *sources[1], truth, mask));
+    codec.add(mm::analysis::psnr(out, truth, mask));
+    exact.add(mm::analysis::psnr(
+        mm::analysis::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth, mask));
+    repeat.add(mm::analysis::psnr(2 * k <= spacing ? *sources[0] : *sources[1], truth, mask));
   }
   return {codec.total().rgb, exact.total().rgb, repeat.total().rgb};
 }
@@ -122,6 +123,29 @@ mm::Camera camera_at(glm::dvec3 eye, double hfov_degrees, int width, int height)
   c.k.cy = 0.5 * height;
   c.cam_to_world[3] = glm::dvec4(eye, 1.0);
   return c;
+}
+
+// A camera at `eye` looking at `target` (world +Y up unless the view is
+// vertical, then world -Z up).
+mm::Camera camera_looking(glm::dvec3 eye, glm::dvec3 target, double hfov_degrees, int width, int height) {
+  mm::Camera c = camera_at(eye, hfov_degrees, width, height);
+  const glm::dvec3 back = glm::normalize(eye - target);
+  const glm::dvec3 up_hint = std::abs(back.y) > 0.99 ? glm::dvec3(0, 0, -1) : glm::dvec3(0, 1, 0);
+  const glm::dvec3 right = glm::normalize(glm::cross(up_hint, back));
+  c.cam_to_world[0] = glm::dvec4(right, 0);
+  c.cam_to_world[1] = glm::dvec4(glm::cross(back, right), 0);
+  c.cam_to_world[2] = glm::dvec4(back, 0);
+  return c;
+}
+
+// An arc of our own cameras, rendered (`sky`: the ceiling open).
+MuseumArc arc_of(const std::vector<mm::Camera>& cameras, int width, int height, bool sky = false) {
+  MuseumArc arc;
+  for (const mm::Camera& c : cameras) {
+    arc.cameras.push_back(c);
+    arc.frames.push_back(mm::scene::render_museum(c, {width, height, 1, 0, sky}));
+  }
+  return arc;
 }
 
 // A walk whose first keyframe has 4 x 4 patches of the given depths: the
@@ -217,6 +241,72 @@ TEST(Stress, ObjectsCrossingTheWholeFrame) {
   const Quality q = quality(arc, enc);
   std::printf("crossing the frame: in-betweens %.2f dB, exact %.2f dB, repeat %.2f dB\n", q.codec, q.exact,
               q.repeat);
+  EXPECT_GE(q.codec, q.exact - 1.0);
+  EXPECT_GE(q.codec, q.repeat + 3.0);
+}
+
+TEST(Stress, ACameraTurningNearly90DegreesKeepsItsOrder) {
+  // Around the room's centre piece by 88 degrees between two keyframes: the
+  // in-between views look up to 44 degrees away from the common frame the
+  // priority is ordered in, near the 90 degrees where a view-independent
+  // order stops being right (priority.h). The encoder's Z-buffer check must
+  // find the order valid almost everywhere, and the in-betweens must beat
+  // repeating a keyframe.
+  const glm::dvec3 centre(0.0, 1.2, -3.5);
+  std::vector<mm::Camera> cameras;
+  constexpr int kSpacing = 8;
+  for (int i = 0; i <= kSpacing; ++i) {
+    const double a = (-44.0 + 88.0 * i / kSpacing) * std::numbers::pi / 180.0;
+    const glm::dvec3 eye = centre + glm::dvec3(2.5 * std::sin(a), 0.4, 2.5 * std::cos(a));
+    cameras.push_back(camera_looking(eye, centre, 60, 160, 96));
+  }
+  const MuseumArc arc = arc_of(cameras, 160, 96);
+  const auto enc = mm::enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), automatic());
+  const Quality q = quality(arc, enc);
+  const double shown = double(kSpacing - 1) * 160 * 96;
+  const double violating = double(enc.stats.priority_violations) / shown;
+  std::printf(
+      "88-degree turn: in-betweens %.2f dB, exact %.2f dB, repeat %.2f dB, %.3f%% of pixels out of "
+      "order, motion model %d\n",
+      q.codec, q.exact, q.repeat, 100 * violating, enc.stats.motion_model);
+  EXPECT_FALSE(enc.stats.still);
+  EXPECT_LT(violating, 0.02) << "the drawing order must hold over a turn of less than 90 degrees";
+  EXPECT_TRUE(std::isfinite(q.codec));
+  EXPECT_GE(q.codec, q.repeat + 1.0);
+}
+
+TEST(Stress, AnAllSkyViewMovesOnlyWhenTheCameraTurns) {
+  // Looking straight up through the open ceiling: every depth is +inf. A
+  // sideways move changes nothing at infinity (a still arc, no blocks); a
+  // turn about the view axis moves every pixel, and the blocks must then
+  // carry the sky as well as exact reprojection does.
+  const float inf = std::numeric_limits<float>::infinity();
+  const glm::dvec3 eye(0.0, 1.6, -1.0), up(0.0, 10.0, -1.0);
+  const mm::Camera base = camera_looking(eye, up, 20, 96, 96);
+  std::vector<mm::Camera> sideways, turning;
+  for (int i = 0; i <= 4; ++i) {
+    const glm::dvec3 shift(0.1 * i, 0, 0);
+    sideways.push_back(camera_looking(eye + shift, up + shift, 20, 96, 96));
+    mm::Camera c = base;
+    const double a = 3.0 * i * std::numbers::pi / 180.0;  // 12 degrees in all
+    c.cam_to_world = base.cam_to_world * glm::dmat4(glm::dvec4(std::cos(a), std::sin(a), 0, 0),
+                                                    glm::dvec4(-std::sin(a), std::cos(a), 0, 0),
+                                                    glm::dvec4(0, 0, 1, 0), glm::dvec4(0, 0, 0, 1));
+    turning.push_back(c);
+  }
+  const MuseumArc still = arc_of(sideways, 96, 96, true), turn = arc_of(turning, 96, 96, true);
+  for (const MuseumArc* arc : {&still, &turn})
+    for (const auto& f : arc->frames)
+      for (float d : f.depth.values) ASSERT_EQ(d, inf) << "the view must be all sky";
+  const auto still_enc = mm::enc::encode_arc(still.a(), still.b(), still.inbetween(), automatic());
+  EXPECT_TRUE(still_enc.stats.still) << "sky at infinity does not move when the camera only moves";
+  EXPECT_TRUE(still_enc.face.blocks.empty());
+  const auto enc = mm::enc::encode_arc(turn.a(), turn.b(), turn.inbetween(), automatic());
+  const Quality q = quality(turn, enc);
+  std::printf(
+      "all sky, turning: in-betweens %.2f dB, exact %.2f dB, repeat %.2f dB, %zu blocks, motion model %d\n",
+      q.codec, q.exact, q.repeat, enc.face.blocks.size(), enc.stats.motion_model);
+  EXPECT_FALSE(enc.stats.still);
   EXPECT_GE(q.codec, q.exact - 1.0);
   EXPECT_GE(q.codec, q.repeat + 3.0);
 }
@@ -369,6 +459,106 @@ TEST(Stress, OneByOneFramesEncodeAndDecode) {
   }
   std::printf("1x1: %d frames, %zu keyframes, %zu bytes, largest error against the render %d\n", kFrames,
               stats.keyframes, bytes.size(), worst);
+}
+
+// Decodes every frame of `bytes` as RGB rows (null context: a failure).
+std::vector<std::vector<std::uint8_t>> decode_all(const std::vector<std::uint8_t>& bytes,
+                                                  std::size_t frames) {
+  std::vector<std::vector<std::uint8_t>> out;
+  MmdecContext* c = open_whole(bytes);
+  if (!c) return out;
+  for (std::size_t i = 0; i < frames; ++i) {
+    MmdecPicture p;
+    if (mmdec_decode_frame(c, std::uint32_t(i), &p) != 0) {
+      ADD_FAILURE() << "frame " << i << ": " << mmdec_last_error(c);
+      break;
+    }
+    std::vector<std::uint8_t> rgb;
+    for (std::uint32_t y = 0; y < p.height; ++y)
+      rgb.insert(rgb.end(), p.data + std::size_t(y) * p.stride,
+                 p.data + std::size_t(y) * p.stride + 3 * std::size_t(p.width));
+    out.push_back(std::move(rgb));
+    mmdec_picture_unref(&p);
+  }
+  mmdec_close(&c);
+  return out;
+}
+
+TEST(Stress, OnePixelWideAndOnePixelTallSequences) {
+  // A 1 x 64 column and a 64 x 1 row, the camera sliding along them: every
+  // block is clipped to one pixel across and every hole has neighbours on
+  // one axis only. Lossless keyframes come back exactly, and the in-betweens
+  // (quadtree blocks moved along the strip) beat repeating a keyframe.
+  for (const auto& [strip_w, strip_h] : {std::pair{1, 64}, std::pair{64, 1}}) {
+    const int w = strip_w, h = strip_h;
+    constexpr int kFrames = 9;
+    const glm::dvec3 step = w == 1 ? glm::dvec3(0, 0.05, 0) : glm::dvec3(0.05, 0, 0);
+    auto camera = [&](std::size_t i) {
+      return camera_at(glm::dvec3(-0.3, 1.5, 1.5) + step * double(i), 40, std::max(w, h), std::max(w, h));
+    };
+    auto strip_camera = [&](std::size_t i) {
+      mm::Camera c = camera(i);
+      c.k.cx = 0.5 * w;
+      c.k.cy = 0.5 * h;
+      return c;
+    };
+    mm::enc::SequenceSettings settings;
+    settings.keyint = 4;
+    settings.keyframe.lossless = true;
+    mm::enc::SequenceStats stats;
+    const auto bytes = encode_museum(kFrames, {w, h, 1, 0}, strip_camera, settings, stats);
+    const auto got = decode_all(bytes, kFrames);
+    ASSERT_EQ(got.size(), std::size_t(kFrames)) << w << "x" << h;
+    mm::analysis::PsnrAccumulator codec, repeat;
+    for (int i = 0; i < kFrames; ++i) {
+      const mm::RgbImage truth = mm::scene::render_museum(strip_camera(std::size_t(i)), {w, h, 1, 0}).color;
+      ASSERT_EQ(got[std::size_t(i)].size(), truth.pixels.size());
+      if (i % 4 == 0) {
+        EXPECT_EQ(got[std::size_t(i)], truth.pixels) << w << "x" << h << " keyframe " << i;
+        continue;
+      }
+      // The keyframe a player would repeat: the nearer one.
+      const int key = i % 4 < 2 ? i / 4 * 4 : i / 4 * 4 + 4;
+      mm::RgbImage decoded(w, h), repeated(w, h);
+      decoded.pixels = got[std::size_t(i)];
+      repeated.pixels = got[std::size_t(key)];
+      codec.add(mm::analysis::psnr(decoded, truth));
+      repeat.add(mm::analysis::psnr(repeated, truth));
+    }
+    std::printf("%dx%d: %zu keyframes, %zu bytes, in-betweens %.2f dB, repeat %.2f dB\n", w, h,
+                stats.keyframes, bytes.size(), codec.total().rgb, repeat.total().rgb);
+    EXPECT_GE(codec.total().rgb, repeat.total().rgb + 1.0) << w << "x" << h;
+  }
+}
+
+TEST(Stress, EveryFrameAKeyframe) {
+  // --keyint 1: arcs with no frame between their keyframes. Every face is
+  // still coded (its blocks serve views between the keyframes), and every
+  // frame decodes exactly as rendered.
+  constexpr int kFrames = 12, kW = 48, kH = 32;
+  auto camera = [](std::size_t i) { return camera_at({-0.3 + 0.04 * double(i), 1.5, 1.5}, 60, kW, kH); };
+  mm::enc::SequenceSettings settings;
+  settings.keyint = 1;
+  settings.keyframe.lossless = true;
+  mm::enc::SequenceStats stats;
+  const auto bytes = encode_museum(kFrames, {kW, kH, 1, 0}, camera, settings, stats);
+  EXPECT_EQ(stats.keyframes, std::size_t(kFrames));
+  EXPECT_EQ(stats.faces, std::size_t(kFrames - 1));
+  const auto got = decode_all(bytes, kFrames);
+  ASSERT_EQ(got.size(), std::size_t(kFrames));
+  for (int i = 0; i < kFrames; ++i)
+    EXPECT_EQ(got[std::size_t(i)],
+              mm::scene::render_museum(camera(std::size_t(i)), {kW, kH, 1, 0}).color.pixels)
+        << "frame " << i;
+  // A view halfway between two keyframes still synthesises from the face.
+  MmdecContext* c = open_whole(bytes);
+  ASSERT_NE(c, nullptr);
+  MmdecPicture p;
+  EXPECT_EQ(mmdec_synthesize(c, 5, 32768, &p), 0) << mmdec_last_error(c);
+  mmdec_picture_unref(&p);
+  mmdec_close(&c);
+  std::printf("keyint 1: %zu keyframes, %zu faces, %zu blocks, %zu bytes\n", stats.keyframes, stats.faces,
+              stats.blocks, bytes.size());
 }
 
 TEST(Stress, An8192x8192FrameDecodesWithinTheStatedMemory) {

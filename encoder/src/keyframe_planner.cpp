@@ -4,9 +4,9 @@
 #include <limits>
 #include <map>
 
+#include "mm/analysis/metrics.h"
 #include "mm/bitstream/block_list.h"
 #include "mm/core/synthesize.h"
-#include "mm/encoder/metrics.h"
 
 namespace mm::enc {
 namespace {
@@ -65,7 +65,7 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
     const auto* exact = arc.face.motion_model == 1 ? &arc.projective[k] : nullptr;
     const core::SynthesisStats st = core::synthesize(
         arc.face, sources, core::face_params(arc.face, arc.t[k], exact), options, scratch, out);
-    const Psnr p = psnr(out, cache.get(f).color);
+    const analysis::Psnr p = analysis::psnr(out, cache.get(f).color);
     q.worst_psnr = std::min(q.worst_psnr, p.rgb);
     q.sse += p.mse_rgb * 3.0 * double(p.pixels);
     std::size_t holes = st.uncovered, area = out.pixels.size() / 3;

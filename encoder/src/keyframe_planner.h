@@ -1,8 +1,11 @@
-// Where keyframes go (issue 7, --keyint auto): a keyframe only where the
-// in-between frames would otherwise fall below the quality target. From each
-// keyframe the planner tries ever longer arcs (doubling, then bisecting) and
-// keeps the longest whose worst in-between still meets the target; a camera
-// that stops moving for the rest of the sequence needs no further keyframe.
+// Where keyframes go. Every keyframe left out is a frame synthesised instead
+// of stored, so --keyint auto places one only where the in-between frames
+// would otherwise fall below the quality target (--keyint rd: where a
+// keyframe costs less per frame than a longer arc; --keyint N: every N
+// frames). From each keyframe the planner tries ever longer arcs (doubling,
+// then bisecting) and keeps the longest whose worst in-between still meets
+// the target; a camera that stops moving for the rest of the sequence needs
+// no further keyframe.
 #pragma once
 
 #include <cstddef>

@@ -31,47 +31,67 @@ struct Triangle {
   std::vector<FaceTarget> targets;
 };
 
-}  // namespace
+using Position = std::pair<int, int>;  // (col, row)
 
-std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const LatticeSettings& settings,
-                                         LatticeStats& stats, const EncodeProgress& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  stats = LatticeStats{};
-  if (!source.lattice) throw std::invalid_argument("lattice: the frames have no lattice positions");
-  if (settings.step < 1) throw std::invalid_argument("lattice: the step must be at least 1");
-  std::map<std::pair<int, int>, std::size_t> at;  // (col, row) -> frame
+// The frames' lattice positions, checked to fill a cols x rows lattice.
+struct LatticeLayout {
+  std::map<Position, std::size_t> at;  // (col, row) -> frame
   int cols = 0, rows = 0;
+};
+
+LatticeLayout lattice_layout(const FrameSource& source) {
+  LatticeLayout layout;
+  auto& at = layout.at;
   for (std::size_t f = 0; f < source.frame_count; ++f) {
     const auto [c, r] = source.lattice(f);
     if (c < 0 || r < 0)
       throw std::invalid_argument("lattice: frame " + std::to_string(f) + " has no lattice_index");
-    if (!at.emplace(std::pair{c, r}, f).second)
+    if (!at.emplace(Position{c, r}, f).second)
       throw std::invalid_argument("lattice: frames " + std::to_string(at[{c, r}]) + " and " +
                                   std::to_string(f) + " share lattice position (" + std::to_string(c) + ", " +
                                   std::to_string(r) + ")");
-    cols = std::max(cols, c + 1);
-    rows = std::max(rows, r + 1);
+    layout.cols = std::max(layout.cols, c + 1);
+    layout.rows = std::max(layout.rows, r + 1);
   }
-  if (std::size_t(cols) * std::size_t(rows) != source.frame_count)
+  if (std::size_t(layout.cols) * std::size_t(layout.rows) != source.frame_count)
     throw std::invalid_argument("lattice: " + std::to_string(source.frame_count) + " frames do not fill a " +
-                                std::to_string(cols) + " x " + std::to_string(rows) + " lattice");
-  const std::vector<int> nc = node_positions(cols, settings.step), nr = node_positions(rows, settings.step);
-  stats.cols = cols;
-  stats.rows = rows;
-  stats.node_cols = int(nc.size());
-  stats.node_rows = int(nr.size());
-  if (nc.size() < 2 || nr.size() < 2)
-    throw std::invalid_argument("lattice: needs at least 2 x 2 positions for triangles");
+                                std::to_string(layout.cols) + " x " + std::to_string(layout.rows) +
+                                " lattice");
+  return layout;
+}
 
-  // Node k is lattice node (k % node_cols, k / node_cols).
-  std::map<std::pair<int, int>, std::uint32_t> node_of;
+// Node k is lattice node (k % node_cols, k / node_cols).
+std::map<Position, std::uint32_t> number_nodes(const std::vector<int>& nc, const std::vector<int>& nr) {
+  std::map<Position, std::uint32_t> node_of;
   for (std::size_t j = 0; j < nr.size(); ++j)
     for (std::size_t i = 0; i < nc.size(); ++i) node_of[{nc[i], nr[j]}] = std::uint32_t(j * nc.size() + i);
+  return node_of;
+}
 
-  // Two triangles per cell; each view goes to the first triangle holding it.
+// The view at (u, v) in its cell (0..1 from the cell's first corner), as a
+// target of the lower triangle (u + v <= 1) or the upper one.
+FaceTarget cell_target(const Camera& camera, double u, double v) {
+  FaceTarget t;
+  t.camera = camera;
+  if (u + v <= 1) {
+    t.t = weight(u);
+    t.t2 = weight(v);
+  } else {
+    t.t = weight(1 - u);
+    t.t2 = weight(1 - v);
+  }
+  if (std::uint64_t(t.t) + t.t2 > bs::kTOne) t.t2 = bs::kTOne - t.t;
+  return t;
+}
+
+// Two triangles per cell; each view goes to the first triangle holding it,
+// and nodes to none.
+std::vector<Triangle> lattice_triangles(const FrameSource& source, const LatticeLayout& layout,
+                                        const std::vector<int>& nc, const std::vector<int>& nr,
+                                        const std::map<Position, std::uint32_t>& node_of) {
   std::vector<Triangle> triangles;
   std::vector<std::uint8_t> placed(source.frame_count, 0);
-  for (const auto& [pos, node] : node_of) placed[at[pos]] = 1;
+  for (const auto& [pos, node] : node_of) placed[layout.at.at(pos)] = 1;
   for (std::size_t j = 0; j + 1 < nr.size(); ++j)
     for (std::size_t i = 0; i + 1 < nc.size(); ++i) {
       const int c0 = nc[i], c1 = nc[i + 1], r0 = nr[j], r1 = nr[j + 1];
@@ -79,38 +99,40 @@ std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const Lattic
       Triangle upper{{{c1, r1}, {c0, r1}, {c1, r0}}, {}, {}};
       for (int r = r0; r <= r1; ++r)
         for (int c = c0; c <= c1; ++c) {
-          const std::size_t f = at[{c, r}];
+          const std::size_t f = layout.at.at({c, r});
           if (placed[f]) continue;
           const double u = double(c - c0) / (c1 - c0), v = double(r - r0) / (r1 - r0);
-          FaceTarget t;
-          t.camera = source.camera(f);
           Triangle& tri = u + v <= 1 ? lower : upper;
-          if (u + v <= 1) {
-            t.t = weight(u);
-            t.t2 = weight(v);
-          } else {
-            t.t = weight(1 - u);
-            t.t2 = weight(1 - v);
-          }
-          if (std::uint64_t(t.t) + t.t2 > bs::kTOne) t.t2 = bs::kTOne - t.t;
           tri.frames.push_back(f);
-          tri.targets.push_back(t);
+          tri.targets.push_back(cell_target(source.camera(f), u, v));
           placed[f] = 1;
         }
       triangles.push_back(std::move(lower));
       triangles.push_back(std::move(upper));
     }
+  return triangles;
+}
 
-  bs::StreamWriter writer(
-      sequence_header(source, settings.fps_num, settings.fps_den, node_of.size(), triangles.size()));
-
-  // Nodes first (all of them: every face needs three), then each triangle
-  // and its frames. Node images stay loaded: a lattice's nodes are few.
-  std::vector<RgbImage> colors(node_of.size());
-  std::vector<DepthImage> depths(node_of.size());
+// What writing the lattice needs at hand: the writer, the layout, and the
+// node images, which stay loaded (a lattice's nodes are few).
+struct LatticeWriter {
+  const FrameSource& source;
+  const LatticeSettings& settings;
+  const LatticeLayout& layout;
+  const std::map<Position, std::uint32_t>& node_of;
+  bs::StreamWriter& writer;
+  LatticeStats& stats;
+  const EncodeProgress& progress;
+  std::vector<RgbImage> colors;
+  std::vector<DepthImage> depths;
   std::size_t done = 0;
-  for (const auto& [pos, id] : node_of) {
-    const std::size_t f = at[pos];
+
+  void frame_written() {
+    if (progress) progress(++done, source.frame_count);
+  }
+
+  void write_node(const Position& pos, std::uint32_t id) {
+    const std::size_t f = layout.at.at(pos);
     source.load(f, colors[id], depths[id]);
     bs::Node node;
     node.node_id = id;
@@ -125,20 +147,20 @@ std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const Lattic
     writer.node(node);
     stats.bytes_keyframes += writer.size() - before;
     writer.frame(bs::node_frame(std::uint32_t(f), id));
-    if (progress) progress(++done, source.frame_count);
+    frame_written();
   }
-  for (std::size_t k = 0; k < triangles.size(); ++k) {
-    const Triangle& tri = triangles[k];
+
+  void write_triangle(const Triangle& tri, std::uint32_t face_id) {
     std::vector<SourceView> sources;
     std::uint32_t ids[3];
     for (int s = 0; s < 3; ++s) {
-      ids[s] = node_of[{tri.corner[s][0], tri.corner[s][1]}];
-      sources.push_back(
-          {&colors[ids[s]], &depths[ids[s]], source.camera(at[{tri.corner[s][0], tri.corner[s][1]}])});
+      const Position corner{tri.corner[s][0], tri.corner[s][1]};
+      ids[s] = node_of.at(corner);
+      sources.push_back({&colors[ids[s]], &depths[ids[s]], source.camera(layout.at.at(corner))});
     }
     const FaceEncoding enc = encode_projective_face(sources, tri.targets, settings.arc);
     bs::Face face = enc.face;
-    face.face_id = std::uint32_t(k);
+    face.face_id = face_id;
     face.node_ids = {ids[0], ids[1], ids[2]};
     const std::size_t before = writer.size();
     writer.face(face, settings.zstd_level);
@@ -147,9 +169,40 @@ std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const Lattic
     for (std::size_t i = 0; i < tri.frames.size(); ++i) {
       writer.frame(bs::face_frame(std::uint32_t(tri.frames[i]), face.face_id, tri.targets[i].t,
                                   enc.projective[i], tri.targets[i].t2));
-      if (progress) progress(++done, source.frame_count);
+      frame_written();
     }
   }
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const LatticeSettings& settings,
+                                         LatticeStats& stats, const EncodeProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  stats = LatticeStats{};
+  if (!source.lattice) throw std::invalid_argument("lattice: the frames have no lattice positions");
+  if (settings.step < 1) throw std::invalid_argument("lattice: the step must be at least 1");
+  const LatticeLayout layout = lattice_layout(source);
+  const std::vector<int> nc = node_positions(layout.cols, settings.step);
+  const std::vector<int> nr = node_positions(layout.rows, settings.step);
+  stats.cols = layout.cols;
+  stats.rows = layout.rows;
+  stats.node_cols = int(nc.size());
+  stats.node_rows = int(nr.size());
+  if (nc.size() < 2 || nr.size() < 2)
+    throw std::invalid_argument("lattice: needs at least 2 x 2 positions for triangles");
+  const std::map<Position, std::uint32_t> node_of = number_nodes(nc, nr);
+  const std::vector<Triangle> triangles = lattice_triangles(source, layout, nc, nr, node_of);
+
+  // Nodes first (all of them: every face needs three), then each triangle
+  // and its frames.
+  bs::StreamWriter writer(
+      sequence_header(source, settings.fps_num, settings.fps_den, node_of.size(), triangles.size()));
+  LatticeWriter out{source, settings, layout, node_of, writer, stats, progress, {}, {}};
+  out.colors.resize(node_of.size());
+  out.depths.resize(node_of.size());
+  for (const auto& [pos, id] : node_of) out.write_node(pos, id);
+  for (std::size_t k = 0; k < triangles.size(); ++k) out.write_triangle(triangles[k], std::uint32_t(k));
   std::vector<std::uint8_t> bytes = writer.finish();
   stats.nodes = node_of.size();
   stats.faces = triangles.size();

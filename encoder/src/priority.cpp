@@ -1,9 +1,10 @@
-#include "priority.h"
+#include "mm/encoder/priority.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "mm/bitstream/block_list.h"
 #include "mm/bitstream/fixed_point.h"
 
 namespace mm::enc {
@@ -45,6 +46,14 @@ void order_back_to_front(std::vector<PrioritisedBlock>& blocks) {
       d = nearest / p.depth;
     p.block.disparity = std::uint16_t(std::lround(std::clamp(d, 0.0, 1.0) * 65535.0));
   }
+}
+
+void sort_into_stream_order(std::vector<PrioritisedBlock>& blocks, int root_log2) {
+  order_back_to_front(blocks);
+  std::stable_sort(blocks.begin(), blocks.end(),
+                   [root_log2](const PrioritisedBlock& p, const PrioritisedBlock& q) {
+                     return bs::drawn_before(p.block, q.block, root_log2);
+                   });
 }
 
 std::size_t count_priority_violations(const std::vector<PrioritisedBlock>& blocks, std::uint8_t motion_model,

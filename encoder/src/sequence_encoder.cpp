@@ -5,7 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "hole_patches.h"
+#include "hole_patch_encoder.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/stream.h"
@@ -83,10 +83,71 @@ std::size_t payload_bytes(const std::vector<EncodedKeyframe>& coded) {
   return n;
 }
 
-// The stream of a planned sequence with its keyframes coded; fills the size
-// figures of `stats`.
 using FramePatches = std::vector<std::optional<bs::HolePatch>>;  // by frame; may be empty
 
+// Bytes that `write` adds to the stream.
+template <class Write>
+std::size_t bytes_written(const bs::StreamWriter& writer, Write&& write) {
+  const std::size_t before = writer.size();
+  write();
+  return writer.size() - before;
+}
+
+// Keyframe `k` of the plan (frame `frame`) and its frame record.
+void write_node(bs::StreamWriter& writer, const FrameSource& source, std::size_t k, std::size_t frame,
+                const EncodedKeyframe& coded, SequenceStats& stats) {
+  bs::Node node;
+  node.node_id = std::uint32_t(k);
+  node.frame_index = std::uint32_t(frame);
+  node.camera = node_camera(source.camera(frame));
+  if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(frame);
+  node.keyframe_codec = coded.codec;
+  node.payload = coded.payload;
+  node.alpha = coded.alpha;
+  stats.bytes_keyframes += bytes_written(writer, [&] { writer.node(node); });
+  stats.bytes_other +=
+      bytes_written(writer, [&] { writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k))); });
+}
+
+// Frame `f`, the `i`-th in-between of `arc`, preceded by its hole patch if
+// it has one.
+void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, const bs::Face& face,
+                      const ArcEncoding& arc, const FramePatches& patches, SequenceStats& stats) {
+  bs::FrameRecord record =
+      bs::face_frame(std::uint32_t(f), face.face_id, arc.t[i],
+                     face.motion_model == 1 ? arc.projective[i] : std::vector<bs::ProjectiveParams>{});
+  if (f < patches.size() && patches[f]) {
+    stats.bytes_holes += bytes_written(writer, [&] { writer.patch(*patches[f]); });
+    record.hole_patch_count = 1;
+  }
+  stats.bytes_other += bytes_written(writer, [&] { writer.frame(record); });
+}
+
+void count_arc(const ArcEncoding& arc, SequenceStats& stats) {
+  stats.blocks += arc.face.blocks.size();
+  stats.block_pixels += arc.stats.pixels;
+  stats.quadratic_blocks += arc.stats.quadratic_blocks;
+  stats.projective_faces += arc.stats.motion_model == 1;
+  stats.priority_violations += arc.stats.priority_violations;
+}
+
+// The face of the arc from keyframe k - 1 to keyframe k, and its in-between
+// frames.
+void write_arc(bs::StreamWriter& writer, const SequenceSettings& settings, const KeyframePlan& plan,
+               std::size_t k, const FramePatches& patches, SequenceStats& stats) {
+  const ArcEncoding& arc = plan.arcs[k - 1];
+  const std::size_t a = plan.keys[k - 1], b = plan.keys[k];
+  bs::Face face = arc.face;
+  face.face_id = std::uint32_t(k - 1);
+  face.node_ids = {std::uint32_t(k - 1), std::uint32_t(k), 0};
+  face.resampling = settings.bilinear ? 1 : 0;
+  stats.bytes_maps += bytes_written(writer, [&] { writer.face(face, settings.zstd_level); });
+  for (std::size_t f = a + 1; f < b; ++f) write_face_frame(writer, f, f - a - 1, face, arc, patches, stats);
+  count_arc(arc, stats);
+}
+
+// The stream of a planned sequence with its keyframes coded; fills the size
+// figures of `stats`.
 std::vector<std::uint8_t> write_stream(const FrameSource& source, const SequenceSettings& settings,
                                        const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
                                        SequenceStats& stats, const FramePatches& patches = {}) {
@@ -98,56 +159,10 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
   stats.priority_violations = 0;
-
-  auto write_node = [&](std::size_t k) {
-    const std::size_t frame = keys[k];
-    bs::Node node;
-    node.node_id = std::uint32_t(k);
-    node.frame_index = std::uint32_t(frame);
-    node.camera = node_camera(source.camera(frame));
-    if (source.lattice) std::tie(node.lattice_col, node.lattice_row) = source.lattice(frame);
-    node.keyframe_codec = coded[k].codec;
-    node.payload = coded[k].payload;
-    node.alpha = coded[k].alpha;
-    std::size_t before = writer.size();
-    writer.node(node);
-    stats.bytes_keyframes += writer.size() - before;
-    before = writer.size();
-    writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k)));
-    stats.bytes_other += writer.size() - before;
-  };
-
-  write_node(0);
+  write_node(writer, source, 0, keys[0], coded[0], stats);
   for (std::size_t k = 1; k < keys.size(); ++k) {
-    write_node(k);
-    const ArcEncoding& arc = plan.arcs[k - 1];
-    const std::size_t a = keys[k - 1], b = keys[k];
-    bs::Face face = arc.face;
-    face.face_id = std::uint32_t(k - 1);
-    face.node_ids = {std::uint32_t(k - 1), std::uint32_t(k), 0};
-    face.resampling = settings.bilinear ? 1 : 0;
-    std::size_t before = writer.size();
-    writer.face(face, settings.zstd_level);
-    stats.bytes_maps += writer.size() - before;
-    for (std::size_t f = a + 1; f < b; ++f) {
-      bs::FrameRecord record = bs::face_frame(
-          std::uint32_t(f), face.face_id, arc.t[f - a - 1],
-          face.motion_model == 1 ? arc.projective[f - a - 1] : std::vector<bs::ProjectiveParams>{});
-      if (f < patches.size() && patches[f]) {
-        before = writer.size();
-        writer.patch(*patches[f]);
-        stats.bytes_holes += writer.size() - before;
-        record.hole_patch_count = 1;
-      }
-      before = writer.size();
-      writer.frame(record);
-      stats.bytes_other += writer.size() - before;
-    }
-    stats.blocks += arc.face.blocks.size();
-    stats.block_pixels += arc.stats.pixels;
-    stats.quadratic_blocks += arc.stats.quadratic_blocks;
-    stats.projective_faces += arc.stats.motion_model == 1;
-    stats.priority_violations += arc.stats.priority_violations;
+    write_node(writer, source, k, keys[k], coded[k], stats);
+    write_arc(writer, settings, plan, k, patches, stats);
   }
   // A camera that has stopped: the remaining frames show the last keyframe.
   const std::size_t before = writer.size();
@@ -198,7 +213,7 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
 // synthesis from the decoded keyframes.
 FramePatches plan_patches(const FrameSource& source, const SequenceSettings& settings,
                           const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                          const PatchPrice& price, SequenceStats& stats,
+                          const HolePatchPrice& price, SequenceStats& stats,
                           const std::function<void(std::size_t)>& done) {
   FramePatches patches(source.frame_count);
   if (plan.arcs.empty()) return patches;
@@ -233,10 +248,10 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
         for (std::size_t p = 0; p < holes.size(); ++p) holes[p] = !l0.covered[p] && !l1.covered[p];
       }
       source.load(f, truth, depth);
-      PatchDecision decision;
+      HolePatchDecision decision;
       patches[f] =
-          choose_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
-                       settings.keyframe, price, settings.patch_tile_log2, decision);
+          choose_hole_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
+                            settings.keyframe, price, settings.patch_tile_log2, decision);
       stats.patch_candidates += decision.candidates;
       if (patches[f]) {
         ++stats.patched_frames;
@@ -248,66 +263,84 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
   return patches;
 }
 
-}  // namespace
+// One exchange rate between bits and squared error for every decision that
+// trades them (blocks, sent pixels, keyframe placement): the keyframe codec's
+// own, measured on the first frame. Sets stats.rd_lambda and, for the
+// rate-distortion quadtree, settings.arc.rd_lambda; returns the hole patches'
+// price (scaled by patch_lambda).
+HolePatchPrice measure_rd_price(const FrameSource& source, SequenceSettings& settings, SequenceStats& stats) {
+  RgbImage first;
+  DepthImage depth;
+  source.load(0, first, depth);
+  HolePatchPrice price = measure_hole_patch_price(first, settings.keyframe, 1.0);
+  stats.rd_lambda = price.lambda;
+  if (settings.rd_quadtree) settings.arc.rd_lambda = price.lambda * settings.map_lambda;
+  price.lambda *= settings.patch_lambda;
+  return price;
+}
 
-std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& requested,
-                                          SequenceStats& stats, const EncodeProgress& progress) {
-  const auto start = std::chrono::steady_clock::now();
-  stats = SequenceStats{};
-  if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
-  if (requested.target_bytes > 0 && requested.keyframe.lossless)
-    throw std::invalid_argument("a size target needs lossy keyframes");
-  if (requested.alpha && requested.hole_patches)
-    throw std::invalid_argument("a stream with alpha has no hole patches (a sprite's holes are transparent)");
-  SequenceSettings settings = requested;
-  // One exchange rate between bits and squared error for every decision
-  // that trades them (blocks, sent pixels): the keyframe codec's own.
-  const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
-  const bool rd_plan = settings.adaptive_keyframes && settings.rd_keyframes;
-  PatchPrice price;
-  if (patches_wanted || settings.rd_quadtree || rd_plan) {
-    RgbImage first;
-    DepthImage depth;
-    source.load(0, first, depth);
-    price = measure_patch_price(first, settings.keyframe, 1.0);
-    stats.rd_lambda = price.lambda;
-    if (settings.rd_quadtree) settings.arc.rd_lambda = price.lambda * settings.map_lambda;
-    price.lambda *= settings.patch_lambda;
-  }
-  // Half the progress bar for planning, half for coding keyframes.
-  const std::size_t total = source.frame_count;
-  const KeyframePlan plan =
-      rd_plan                       ? plan_rate_distortion(source, settings,
-                                                           {stats.rd_lambda, price.bits_per_px, price.coded_sse_per_px},
-                                                           [&](std::size_t k) {
-                                       if (progress) progress(k / 2, total);
-                                     })
-                            : settings.adaptive_keyframes ? plan_adaptive(source, settings,
-                                                                          [&](std::size_t k) {
-                                                      if (progress) progress(k / 2, total);
-                                                    })
-                                                          : plan_fixed(source, settings);
+// Where the keyframes go: every keyint frames, by rate and distortion, or
+// where the in-betweens would fall below the PSNR target.
+KeyframePlan plan_keyframes(const FrameSource& source, const SequenceSettings& settings,
+                            const KeyframePrice& price, const std::function<void(std::size_t)>& planned) {
+  if (!settings.adaptive_keyframes) return plan_fixed(source, settings);
+  if (settings.rd_keyframes) return plan_rate_distortion(source, settings, price, planned);
+  return plan_adaptive(source, settings, planned);
+}
+
+void record_plan(const FrameSource& source, const SequenceSettings& settings, const KeyframePlan& plan,
+                 SequenceStats& stats) {
   stats.frames = source.frame_count;
   stats.keyframes = plan.keys.size();
   stats.faces = plan.arcs.size();
   stats.keyframe_indices = plan.keys;
   stats.arcs_tried = plan.arcs_tried;
   stats.keyframe_quality = settings.keyframe.lossless ? -1 : settings.keyframe.quality;
+}
 
-  const std::vector<EncodedKeyframe> coded =
-      settings.target_bytes > 0
-          ? code_keyframes_for_size(source, settings, plan, stats, progress)
-          : code_keyframes(source, plan.keys, settings.keyframe, settings.alpha, [&](std::size_t k) {
-              if (progress) progress(total / 2 + (plan.keys[k] + 1) / 4, total);
-            });
+void check_settings(const FrameSource& source, const SequenceSettings& settings) {
+  if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
+  if (settings.target_bytes > 0 && settings.keyframe.lossless)
+    throw std::invalid_argument("a size target needs lossy keyframes");
+  if (settings.alpha && settings.hole_patches)
+    throw std::invalid_argument("a stream with alpha has no hole patches (a sprite's holes are transparent)");
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const SequenceSettings& requested,
+                                          SequenceStats& stats, const EncodeProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  stats = SequenceStats{};
+  check_settings(source, requested);
+  SequenceSettings settings = requested;
+  const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
+  const bool rd_plan = settings.adaptive_keyframes && settings.rd_keyframes;
+  HolePatchPrice price;
+  if (patches_wanted || settings.rd_quadtree || rd_plan) price = measure_rd_price(source, settings, stats);
+  // Progress: half the bar for planning, a quarter for coding keyframes, a
+  // quarter for hole patches.
+  const std::size_t total = source.frame_count;
+  const auto report = [&](std::size_t done) {
+    if (progress) progress(done, total);
+  };
+  const KeyframePlan plan =
+      plan_keyframes(source, settings, {stats.rd_lambda, price.bits_per_px, price.coded_sse_per_px},
+                     [&](std::size_t k) { report(k / 2); });
+  record_plan(source, settings, plan, stats);
+  std::vector<EncodedKeyframe> coded;
+  if (settings.target_bytes > 0)
+    coded = code_keyframes_for_size(source, settings, plan, stats, progress);
+  else
+    coded = code_keyframes(source, plan.keys, settings.keyframe, settings.alpha,
+                           [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); });
   FramePatches patches;
   if (patches_wanted)
-    patches = plan_patches(source, settings, plan, coded, price, stats, [&](std::size_t f) {
-      if (progress) progress(total * 3 / 4 + f / 4, total);
-    });
+    patches = plan_patches(source, settings, plan, coded, price, stats,
+                           [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
   std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats, patches);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (progress) progress(total, total);
+  report(total);
   return bytes;
 }
 

@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -249,10 +250,9 @@ void write_shadow_png(const Options& o, const Receivers& r, const std::vector<fl
   mm::io::write_png(std::filesystem::path(o.out_dir) / (std::string("factor_") + name), factor);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options o;
+// The command line into `o`; an exit code when the program should stop
+// (--help, or a bad option).
+std::optional<int> parse_options(int argc, char** argv, Options& o) {
   CLI::App app{
       "mm_soft_shadows: soft shadows of a rectangular area light from shadow maps interpolated "
       "between its corners (paper 4.3, Figure 13), against rendered shadow maps",
@@ -285,153 +285,225 @@ int main(int argc, char** argv) {
   app.add_option(
       "--min-gain", o.min_gain_vs_corners,
       "Fail unless the corners-only shadow's error is at least this many times the interpolated's");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
   if (std::sscanf(eye_size.c_str(), "%dx%d", &o.eye_width, &o.eye_height) != 2 || o.eye_width < 8 ||
       o.eye_height < 8) {
     std::fprintf(stderr, "mm_soft_shadows: --size %s is not WxH\n", eye_size.c_str());
     return 2;
   }
   o.light_d = o.light_w * 5.0 / 8.0;
+  return std::nullopt;
+}
 
-  mm::scene::RenderSettings map_rs;
-  map_rs.width = map_rs.height = o.map_size;
-  map_rs.threads = o.threads;
-  mm::scene::RenderSettings eye_rs;
-  eye_rs.width = o.eye_width;
-  eye_rs.height = o.eye_height;
-  eye_rs.threads = o.threads;
+mm::scene::RenderSettings render_settings(int width, int height, int threads) {
+  mm::scene::RenderSettings rs;
+  rs.width = width;
+  rs.height = height;
+  rs.threads = threads;
+  return rs;
+}
 
-  // 1. The four corner shadow maps, rendered; the morph maps between them.
-  auto t0 = Clock::now();
+// The shadow maps rendered at the light's four corners, (u, v) = (0, 0),
+// (1, 0), (0, 1), (1, 1), and their depth codes.
+struct CornerMaps {
+  std::array<mm::Camera, 4> cameras;
+  std::array<mm::DepthImage, 4> depth;
+  std::array<mm::RgbImage, 4> code;
+  double seconds = 0;
+};
+
+CornerMaps render_corner_maps(const Options& o, const mm::scene::RenderSettings& map_rs) {
+  const auto t0 = Clock::now();
   const std::array<glm::dvec2, 4> corner_uv = {{{0, 0}, {1, 0}, {0, 1}, {1, 1}}};
-  std::array<mm::Camera, 4> corners;
-  std::array<mm::DepthImage, 4> corner_depth;
-  std::array<mm::RgbImage, 4> corner_code;
+  CornerMaps m;
   for (int c = 0; c < 4; ++c) {
-    corners[c] = light_camera(o, corner_uv[c].x, corner_uv[c].y);
-    corner_depth[c] = mm::scene::render_museum(corners[c], map_rs).depth;
-    corner_code[c] = encode_depth(corner_depth[c]);
+    m.cameras[c] = light_camera(o, corner_uv[c].x, corner_uv[c].y);
+    m.depth[c] = mm::scene::render_museum(m.cameras[c], map_rs).depth;
+    m.code[c] = encode_depth(m.depth[c]);
   }
-  const double s_corners = seconds_since(t0);
-  t0 = Clock::now();
-  // Two triangles of the 2 x 2 lattice, as the lattice encoder makes them:
-  // lower (0,0) (1,0) (0,1) and upper (1,1) (0,1) (1,0).
-  const std::array<std::array<int, 3>, 2> tri = {{{0, 1, 2}, {3, 2, 1}}};
+  m.seconds = seconds_since(t0);
+  return m;
+}
+
+// Two triangles of the 2 x 2 lattice, as the lattice encoder makes them:
+// lower (0,0) (1,0) (0,1) and upper (1,1) (0,1) (1,0).
+constexpr std::array<std::array<int, 3>, 2> kTriangles = {{{0, 1, 2}, {3, 2, 1}}};
+
+// The morph maps between the corners: one three-source projective face per
+// triangle.
+struct MorphMaps {
+  std::array<mm::bs::Face, 2> faces;
+  std::size_t blocks = 0;
+  std::size_t bytes = 0;  // the two face chunks in a stream
+  double seconds = 0;
+};
+
+std::size_t face_bytes(const std::array<mm::bs::Face, 2>& faces, int map_size) {
+  mm::bs::SequenceHeader h;
+  h.width = h.height = std::uint32_t(map_size);
+  h.node_count = 4;
+  h.face_count = 2;
+  mm::bs::StreamWriter w(h);
+  const std::size_t before = w.size();
+  for (const auto& f : faces) w.face(f);
+  return w.size() - before;
+}
+
+MorphMaps encode_morph_maps(const Options& o, const CornerMaps& corners) {
+  const auto t0 = Clock::now();
   mm::enc::ArcSettings arc;
   arc.motion_model = 1;
   arc.threshold_px = o.threshold_px;
-  std::array<mm::bs::Face, 2> faces;
-  std::size_t blocks = 0;
+  MorphMaps m;
   for (int f = 0; f < 2; ++f) {
+    const std::array<int, 3>& tri = kTriangles[f];
     std::vector<mm::enc::SourceView> sources;
     for (int s = 0; s < 3; ++s)
-      sources.push_back({&corner_code[tri[f][s]], &corner_depth[tri[f][s]], corners[tri[f][s]]});
-    faces[f] = mm::enc::encode_projective_face(sources, {}, arc).face;
-    faces[f].face_id = std::uint32_t(f);
-    faces[f].node_ids = {std::uint32_t(tri[f][0]), std::uint32_t(tri[f][1]), std::uint32_t(tri[f][2])};
-    faces[f].resampling = 0;
-    blocks += faces[f].blocks.size();
+      sources.push_back({&corners.code[tri[s]], &corners.depth[tri[s]], corners.cameras[tri[s]]});
+    m.faces[f] = mm::enc::encode_projective_face(sources, {}, arc).face;
+    m.faces[f].face_id = std::uint32_t(f);
+    m.faces[f].node_ids = {std::uint32_t(tri[0]), std::uint32_t(tri[1]), std::uint32_t(tri[2])};
+    m.faces[f].resampling = 0;
+    m.blocks += m.faces[f].blocks.size();
   }
-  const double s_encode = seconds_since(t0);
-  std::size_t map_bytes = 0;
-  {
-    mm::bs::SequenceHeader h;
-    h.width = h.height = std::uint32_t(o.map_size);
-    h.node_count = 4;
-    h.face_count = 2;
-    mm::bs::StreamWriter w(h);
-    const std::size_t before = w.size();
-    for (const auto& f : faces) w.face(f);
-    map_bytes = w.size() - before;
+  m.seconds = seconds_since(t0);
+  m.bytes = face_bytes(m.faces, o.map_size);
+  return m;
+}
+
+// The shadow map of the light at (u, v) on the rectangle, synthesised by the
+// decoder from the corners' (or, with --maps nearest, the nearest corner's).
+mm::DepthImage interpolated_map(const Options& o, const CornerMaps& corners, const MorphMaps& maps,
+                                const glm::dvec2& uv, const mm::core::SynthesisOptions& so,
+                                mm::core::SynthesisScratch& scratch) {
+  // Lower triangle when u + v <= 1: weights (1 - u - v, u, v) of (0,0),
+  // (1,0), (0,1); else (u + v - 1, 1 - u, 1 - v) of (1,1), (0,1), (1,0).
+  const bool lower = uv.x + uv.y <= 1;
+  const int f = lower ? 0 : 1;
+  auto w = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 65536)); };
+  const std::uint32_t t = lower ? w(uv.x) : w(1 - uv.x);
+  const std::uint32_t t2 = std::min(lower ? w(uv.y) : w(1 - uv.y), 65536 - t);
+  const std::array<int, 3>& tri = kTriangles[f];
+  const mm::RgbImage* srcs[3] = {&corners.code[tri[0]], &corners.code[tri[1]], &corners.code[tri[2]]};
+  mm::RgbImage code;
+  mm::core::synthesize(maps.faces[f], std::span<const mm::RgbImage* const>(srcs, 3),
+                       mm::core::face_params(maps.faces[f], t, nullptr, t2), so, scratch, code);
+  const int nearest_corner = (uv.x < 0.5 ? 0 : 1) + (uv.y < 0.5 ? 0 : 2);
+  return o.maps == "nearest" ? corners.depth[nearest_corner] : decode_depth(code);
+}
+
+// The soft shadows (the mean of the point lights' shadow images) from
+// interpolated maps, from rendered maps and from the four corners alone,
+// with what producing them took.
+struct SoftShadows {
+  std::vector<float> interpolated, rendered, corners;
+  double s_interp = 0, s_render = 0, s_test = 0;
+  double depth_err = 0;  // summed over texels, m
+  std::size_t depth_bad = 0, depth_px = 0;
+};
+
+// Where the interpolated map's depth differs from the rendered one's.
+void compare_maps(const mm::DepthImage& interp, const mm::DepthImage& rendered, SoftShadows& s) {
+  for (std::size_t i = 0; i < interp.values.size(); ++i) {
+    const double d = std::abs(double(interp.values[i]) - rendered.values[i]);
+    s.depth_err += d;
+    s.depth_bad += d > 0.02;
+    ++s.depth_px;
   }
+}
 
-  // 2. The receivers.
-  const mm::Camera eye = eye_camera(o);
-  const mm::scene::RenderedFrame eye_frame = mm::scene::render_museum(eye, eye_rs);
-  const Receivers rec = make_receivers(o, eye_frame, eye, corners);
-
-  // 3. K point lights: shadow maps interpolated by the decoder, and rendered.
-  const std::vector<glm::dvec2> pts = light_points(o.lights);
+SoftShadows soft_shadows(const Options& o, const CornerMaps& corners, const MorphMaps& maps,
+                         const Receivers& rec, const std::vector<glm::dvec2>& pts,
+                         const mm::scene::RenderSettings& map_rs) {
   const std::size_t n = rec.world.size();
-  std::vector<float> lit_interp(n, 0), lit_render(n, 0), lit_corners(n, 0);
+  SoftShadows s;
+  s.interpolated.assign(n, 0);
+  s.rendered.assign(n, 0);
+  s.corners.assign(n, 0);
   mm::core::SynthesisOptions so;
   so.resampling = mm::core::Resampling::nearest;
   so.threads = o.threads;
   mm::core::SynthesisScratch scratch;
-  double s_interp = 0, s_render = 0, s_test = 0, depth_err = 0;
-  std::size_t depth_bad = 0, depth_px = 0;
   for (const glm::dvec2& uv : pts) {
     const mm::Camera light = light_camera(o, uv.x, uv.y);
-    // Lower triangle when u + v <= 1: weights (1 - u - v, u, v) of (0,0),
-    // (1,0), (0,1); else (u + v - 1, 1 - u, 1 - v) of (1,1), (0,1), (1,0).
-    const bool lower = uv.x + uv.y <= 1;
-    const int f = lower ? 0 : 1;
-    auto w = [](double x) { return std::uint32_t(std::lround(std::clamp(x, 0.0, 1.0) * 65536)); };
-    const std::uint32_t t = lower ? w(uv.x) : w(1 - uv.x);
-    const std::uint32_t t2 = std::min(lower ? w(uv.y) : w(1 - uv.y), 65536 - t);
-    const mm::RgbImage* srcs[3] = {&corner_code[tri[f][0]], &corner_code[tri[f][1]], &corner_code[tri[f][2]]};
     auto ti = Clock::now();
-    mm::RgbImage code;
-    mm::core::synthesize(faces[f], std::span<const mm::RgbImage* const>(srcs, 3),
-                         mm::core::face_params(faces[f], t, nullptr, t2), so, scratch, code);
-    const int nearest_corner = (uv.x < 0.5 ? 0 : 1) + (uv.y < 0.5 ? 0 : 2);
-    const mm::DepthImage interp = o.maps == "nearest" ? corner_depth[nearest_corner] : decode_depth(code);
-    s_interp += seconds_since(ti);
+    const mm::DepthImage interp = interpolated_map(o, corners, maps, uv, so, scratch);
+    s.s_interp += seconds_since(ti);
     ti = Clock::now();
     const mm::DepthImage rendered = mm::scene::render_museum(light, map_rs).depth;
-    s_render += seconds_since(ti);
-    for (std::size_t i = 0; i < interp.values.size(); ++i) {
-      const double d = std::abs(double(interp.values[i]) - rendered.values[i]);
-      depth_err += d;
-      depth_bad += d > 0.02;
-      ++depth_px;
-    }
+    s.s_render += seconds_since(ti);
+    compare_maps(interp, rendered, s);
     ti = Clock::now();
-    add_shadow_image(rec, light, interp, lit_interp);
-    s_test += seconds_since(ti);
-    add_shadow_image(rec, light, rendered, lit_render);
+    add_shadow_image(rec, light, interp, s.interpolated);
+    s.s_test += seconds_since(ti);
+    add_shadow_image(rec, light, rendered, s.rendered);
   }
-  for (int c = 0; c < 4; ++c) add_shadow_image(rec, corners[c], corner_depth[c], lit_corners);
+  for (int c = 0; c < 4; ++c) add_shadow_image(rec, corners.cameras[c], corners.depth[c], s.corners);
   for (std::size_t i = 0; i < n; ++i) {
-    lit_interp[i] /= float(pts.size());
-    lit_render[i] /= float(pts.size());
-    lit_corners[i] /= 4.0f;
+    s.interpolated[i] /= float(pts.size());
+    s.rendered[i] /= float(pts.size());
+    s.corners[i] /= 4.0f;
   }
-  const Compared ci = compare(rec, lit_interp, lit_render), cc = compare(rec, lit_corners, lit_render);
-  double penumbra = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    penumbra += rec.inside[i] && lit_render[i] > 0.02 && lit_render[i] < 0.98;
+  return s;
+}
 
+// The figures compared: interpolated and corners-only against rendered.
+struct Results {
+  Compared interp, corners;
+  double penumbra = 0;  // compared receivers neither fully lit nor fully shadowed
+};
+
+Results compare_shadows(const Receivers& rec, const SoftShadows& s) {
+  Results r;
+  r.interp = compare(rec, s.interpolated, s.rendered);
+  r.corners = compare(rec, s.corners, s.rendered);
+  for (std::size_t i = 0; i < s.rendered.size(); ++i)
+    r.penumbra += rec.inside[i] && s.rendered[i] > 0.02 && s.rendered[i] < 0.98;
+  return r;
+}
+
+void print_report(const Options& o, std::size_t lights, const CornerMaps& corners, const MorphMaps& maps,
+                  const SoftShadows& s, const Results& r) {
+  const Compared &ci = r.interp, &cc = r.corners;
+  const double k = double(lights);
   std::printf(
       "mm_soft_shadows: %dx%d shadow maps, eye %dx%d, %zu point lights on a %.2f x %.2f m rectangle (%s "
       "maps)\n",
-      o.map_size, o.map_size, o.eye_width, o.eye_height, pts.size(), o.light_w, o.light_d, o.maps.c_str());
+      o.map_size, o.map_size, o.eye_width, o.eye_height, lights, o.light_w, o.light_d, o.maps.c_str());
   std::printf(
       "  morph maps: 2 three-source faces, %zu blocks, %zu bytes; 4 corner maps rendered in %.2f s, "
       "faces encoded in %.2f s\n",
-      blocks, map_bytes, s_corners, s_encode);
+      maps.blocks, maps.bytes, corners.seconds, maps.seconds);
   std::printf(
       "  shadow maps: interpolated %.2f ms each, rendered %.2f ms each (%.1fx); interpolated vs rendered "
       "depth: mean %.2f cm, %.2f%% of texels off by > 2 cm\n",
-      1e3 * s_interp / double(pts.size()), 1e3 * s_render / double(pts.size()), s_render / s_interp,
-      100 * depth_err / double(depth_px), 100.0 * double(depth_bad) / double(depth_px));
+      1e3 * s.s_interp / k, 1e3 * s.s_render / k, s.s_render / s.s_interp,
+      100 * s.depth_err / double(s.depth_px), 100.0 * double(s.depth_bad) / double(s.depth_px));
   std::printf("  shadow test: %.2f ms per light; %zu receiver pixels compared, %.1f%% in the penumbra\n",
-              1e3 * s_test / double(pts.size()), ci.pixels,
-              100 * penumbra / double(std::max<std::size_t>(1, ci.pixels)));
+              1e3 * s.s_test / k, ci.pixels, 100 * r.penumbra / double(std::max<std::size_t>(1, ci.pixels)));
   std::printf(
       "  soft shadow vs %zu rendered maps: interpolated maps MAE %.4f, PSNR %.2f dB, max %.2f; "
       "4 corner lights MAE %.4f, PSNR %.2f dB (%.1fx the error)\n",
-      pts.size(), ci.mae, ci.psnr, ci.max_abs, cc.mae, cc.psnr, ci.mae > 0 ? cc.mae / ci.mae : 0.0);
+      lights, ci.mae, ci.psnr, ci.max_abs, cc.mae, cc.psnr, ci.mae > 0 ? cc.mae / ci.mae : 0.0);
   std::printf(
       "  total: interpolated %.2f s (4 renders + encode + %zu syntheses), rendered %.2f s (%zu renders)\n",
-      s_corners + s_encode + s_interp, pts.size(), s_render, pts.size());
+      corners.seconds + maps.seconds + s.s_interp, lights, s.s_render, lights);
+}
 
-  if (!o.out_dir.empty()) {
-    std::filesystem::create_directories(o.out_dir);
-    write_shadow_png(o, rec, lit_interp, "soft_interpolated.png");
-    write_shadow_png(o, rec, lit_render, "soft_rendered.png");
-    write_shadow_png(o, rec, lit_corners, "soft_corners.png");
-  }
+void write_figures(const Options& o, const Receivers& rec, const SoftShadows& s) {
+  std::filesystem::create_directories(o.out_dir);
+  write_shadow_png(o, rec, s.interpolated, "soft_interpolated.png");
+  write_shadow_png(o, rec, s.rendered, "soft_rendered.png");
+  write_shadow_png(o, rec, s.corners, "soft_corners.png");
+}
+
+// The test's bounds (those given); 1 if one is missed, else 0.
+int check_bounds(const Options& o, const Results& r, std::size_t receivers) {
+  const Compared &ci = r.interp, &cc = r.corners;
   int status = 0;
   if (o.max_mae >= 0 && !(ci.mae <= o.max_mae)) {
     std::fprintf(stderr, "FAIL: interpolated soft shadow MAE %.4f > %.4f\n", ci.mae, o.max_mae);
@@ -442,10 +514,34 @@ int main(int argc, char** argv) {
                  o.min_gain_vs_corners, ci.mae);
     status = 1;
   }
-  if (ci.pixels < n / 10 || penumbra < 0.01 * double(ci.pixels)) {
+  if (ci.pixels < receivers / 10 || r.penumbra < 0.01 * double(ci.pixels)) {
     std::fprintf(stderr, "FAIL: too few receivers (%zu) or penumbra pixels (%.0f) to measure\n", ci.pixels,
-                 penumbra);
+                 r.penumbra);
     status = 1;
   }
   return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const std::optional<int> exit_code = parse_options(argc, argv, o)) return *exit_code;
+  const mm::scene::RenderSettings map_rs = render_settings(o.map_size, o.map_size, o.threads);
+  const mm::scene::RenderSettings eye_rs = render_settings(o.eye_width, o.eye_height, o.threads);
+
+  // 1. The four corner shadow maps, rendered; the morph maps between them.
+  const CornerMaps corners = render_corner_maps(o, map_rs);
+  const MorphMaps maps = encode_morph_maps(o, corners);
+  // 2. The receivers.
+  const mm::Camera eye = eye_camera(o);
+  const Receivers rec = make_receivers(o, mm::scene::render_museum(eye, eye_rs), eye, corners.cameras);
+  // 3. K point lights: shadow maps interpolated by the decoder, and rendered.
+  const std::vector<glm::dvec2> pts = light_points(o.lights);
+  const SoftShadows shadows = soft_shadows(o, corners, maps, rec, pts, map_rs);
+  // 4. The soft shadows compared, reported and checked.
+  const Results results = compare_shadows(rec, shadows);
+  print_report(o, pts.size(), corners, maps, shadows, results);
+  if (!o.out_dir.empty()) write_figures(o, rec, shadows);
+  return check_bounds(o, results, rec.world.size());
 }

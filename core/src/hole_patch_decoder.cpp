@@ -1,4 +1,4 @@
-#include "mm/core/hole_patch.h"
+#include "mm/core/hole_patch_decoder.h"
 
 #include <algorithm>
 #include <cstring>
