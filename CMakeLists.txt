@@ -42,6 +42,8 @@ endif()
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_subdirectory(scene)
 add_subdirectory(encoder)
+# Metrics, MD5s, reference renderers: used by the tools, tests and benchmarks.
+add_subdirectory(analysis)
 
 if(MM_BUILD_TOOLS)
   find_package(OpenImageIO REQUIRED)

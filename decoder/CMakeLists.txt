@@ -8,6 +8,7 @@ mm_codec_library(mm_decoder SOURCES
   src/frame_schedule.cpp
   src/mmdec_api.cpp
   src/mmdec_stream_api.cpp
+  src/motion_extent.cpp
   src/picture_pool.cpp
   src/picture_ref.cpp
   src/stream_decoder.cpp

@@ -21,11 +21,11 @@ mm_add_test(scene_reprojection_test SOURCES scene_reprojection_test.cpp
   LIBS mm_scene_writer mm_input)
 mm_add_test(input_reader_test SOURCES input_reader_test.cpp
   LIBS mm_input mm_imageio nlohmann_json::nlohmann_json)
-mm_add_test(metrics_test SOURCES metrics_test.cpp LIBS mm_encoder)
-mm_add_test(core_scene_test SOURCES core_scene_test.cpp LIBS mm_encoder mm_decoder mm_scene)
+mm_add_test(metrics_test SOURCES metrics_test.cpp LIBS mm_analysis)
+mm_add_test(core_scene_test SOURCES core_scene_test.cpp LIBS mm_encoder mm_analysis_reference mm_decoder mm_scene)
 mm_add_test(decoder_core_test SOURCES decoder_core_test.cpp LIBS mm_core)
 mm_add_test(bitstream_test SOURCES bitstream_test.cpp LIBS mm_bitstream mm_encoder mm_scene)
-mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common)
+mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common mm_analysis)
 mm_add_test(codec_stream_test SOURCES codec_stream_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 mm_add_test(rate_control_test SOURCES rate_control_test.cpp LIBS mm_encoder mm_scene)
 mm_add_test(hole_patch_test SOURCES hole_patch_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
@@ -55,13 +55,16 @@ add_test(NAME sprite_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sprite_cli_tes
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/sprite_cli_work)
 set_tests_properties(sprite_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
 
-mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_cli_common
+mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_analysis_stream
   LABELS conformance)
 target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
 
-mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_decoder mm_scene LABELS stress)
-# Block lists of a few bytes that declare huge sizes (spec.md Appendix A, item
-# 11), under an operator new that counts.
+mm_add_test(motion_extent_test SOURCES motion_extent_test.cpp LIBS mm_decoder mm_bitstream)
+target_compile_definitions(motion_extent_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
+
+mm_add_test(stress_test SOURCES stress_test.cpp LIBS mm_encoder mm_analysis_reference mm_decoder mm_scene LABELS stress)
+# Block lists of a few bytes that declare huge sizes (spec.md 4.2 and 9),
+# under an operator new that counts.
 mm_add_test(allocation_bound_test SOURCES allocation_bound_test.cpp LIBS mm_bitstream LABELS stress)
 
 # Fuzz targets (tests/fuzz/, in the manner of dav1d's tests/libfuzzer): each
@@ -132,5 +135,5 @@ endif()
 mm_add_test(streaming_api_test SOURCES streaming_api_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 mm_add_test(streaming_limits_test SOURCES streaming_limits_test.cpp
   LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
-mm_add_test(streaming_conformance_test SOURCES streaming_conformance_test.cpp LIBS mm_decoder mm_cli_common)
+mm_add_test(streaming_conformance_test SOURCES streaming_conformance_test.cpp LIBS mm_decoder mm_analysis_stream)
 target_compile_definitions(streaming_conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")

@@ -1,4 +1,4 @@
-// Allocation amplification (spec.md Appendix A, item 11): a block list of a
+// Allocation amplification (spec.md 4.2 and 9): a block list of a
 // few bytes that declares a huge block_count or content_size, within the
 // limits of 4.1, must be refused or parsed without allocating more than its
 // bytes justify. This program counts every operator new; a request above

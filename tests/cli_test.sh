@@ -23,6 +23,15 @@ grep -q '"keyframes": 4' stats.json || fail "stats.json lacks the keyframe count
 "$bin/mmdec" orbit.mmv --md5 -q > b.md5
 cmp -s a.md5 b.md5 || fail "two decodes gave different MD5s"
 [ "$(wc -l < a.md5)" -eq 10 ] || fail "expected 10 MD5 lines"
+# Without -q too: stdout holds the MD5 lines alone (the timing summary goes
+# to stderr), so two runs write identical files.
+"$bin/mmdec" orbit.mmv --md5 > c.md5 2> c.err
+"$bin/mmdec" orbit.mmv --md5 > d.md5 2> /dev/null
+cmp -s c.md5 d.md5 || fail "two runs of --md5 (without -q) wrote different files"
+cmp -s a.md5 c.md5 || fail "--md5 without -q wrote more than the MD5 lines: $(grep -v '^[0-9a-f]\{32\}  [0-9]*$' c.md5)"
+grep -q "mmdec: decoded" c.err || fail "the summary is not on stderr: $(cat c.err)"
+"$bin/mmdec" orbit.mmv --verify a.md5 > verify.out 2> /dev/null || fail "--verify rejected the stream's own MD5s"
+[ ! -s verify.out ] || fail "--verify wrote to stdout: $(cat verify.out)"
 "$bin/mmdec" orbit.mmv --verify a.md5 -q || fail "--verify rejected the stream's own MD5s"
 sed '3s/^./0/; 3s/^00/11/' a.md5 > bad.md5
 if "$bin/mmdec" orbit.mmv --verify bad.md5 -q 2> verify.err; then fail "--verify accepted a wrong MD5"; fi

@@ -5,9 +5,9 @@
 
 #include <random>
 
+#include "mm/analysis/metrics.h"
 #include "mm/core/synthesize.h"
 #include "mm/encoder/arc_encoder.h"
-#include "mm/encoder/metrics.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
 #include "museum_source.h"
@@ -54,7 +54,7 @@ TEST(CodecStream, InBetweensEqualTheCoreBitForBit) {
   const auto bytes = encode(seq, true);
   Decoder dec(bytes);
   ASSERT_EQ(dec.open_result, 0) << mmdec_last_error(dec.ctx);
-  mm::enc::PsnrAccumulator stream_psnr, core_psnr;
+  mm::analysis::PsnrAccumulator stream_psnr, core_psnr;
   for (int key = 0; key < 16; key += 8) {
     // What the core alone gives for this arc, with the stream's settings.
     std::vector<mm::Camera> between(seq.cameras.begin() + key + 1, seq.cameras.begin() + key + 8);
@@ -76,9 +76,9 @@ TEST(CodecStream, InBetweensEqualTheCoreBitForBit) {
       const auto decoded = dec.frame(std::uint32_t(key + k));
       ASSERT_EQ(decoded, core.pixels) << "frame " << key + k;
       mm::RgbImage img = core;
-      core_psnr.add(mm::enc::psnr(core, seq.frames[std::size_t(key + k)].color));
+      core_psnr.add(mm::analysis::psnr(core, seq.frames[std::size_t(key + k)].color));
       img.pixels = decoded;
-      stream_psnr.add(mm::enc::psnr(img, seq.frames[std::size_t(key + k)].color));
+      stream_psnr.add(mm::analysis::psnr(img, seq.frames[std::size_t(key + k)].color));
     }
   }
   std::printf("orbit 320x180: in-betweens %.3f dB through the stream, %.3f dB from the core\n",

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "../tools/common/md5.h"
+#include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/stream.h"
 #include "mmdec/mmdec.h"
 
@@ -33,32 +33,7 @@ std::string read_text(const fs::path& p) {
 
 // MD5 lines as mmdec --md5 prints them, or the first error.
 std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std::string& error) {
-  MmdecSettings s;
-  mmdec_default_settings(&s);
-  s.n_threads = threads;
-  s.output_alpha = 1;  // streams with alpha: RGBA pictures, hashed as R, G, B, A (spec.md 5.5)
-  MmdecContext* c = nullptr;
-  std::string lines;
-  if (mmdec_open(&c, bytes.data(), bytes.size(), &s) < 0) {
-    error = mmdec_last_error(c);
-    mmdec_close(&c);
-    return lines;
-  }
-  MmdecStreamInfo info;
-  mmdec_get_info(c, &info);
-  for (std::uint32_t i = 0; i < info.frame_count; ++i) {
-    MmdecPicture p;
-    if (mmdec_decode_frame(c, i, &p) < 0) {
-      error = mmdec_last_error(c);
-      break;
-    }
-    lines += mm::cli::md5_of_rows(p.data, p.stride,
-                                  std::size_t(p.width) * (p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3), p.height);
-    lines += "  " + std::to_string(i) + "\n";
-    mmdec_picture_unref(&p);
-  }
-  mmdec_close(&c);
-  return lines;
+  return mm::analysis::stream_md5_lines(bytes.data(), bytes.size(), threads, error);
 }
 
 std::vector<fs::path> streams_in(const char* sub) {
@@ -122,6 +97,8 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       seen.insert(std::to_string(f.source_count) + " sources");
       seen.insert("motion model " + std::to_string(f.motion_model));
       seen.insert("resampling " + std::to_string(f.resampling));
+      if (f.motion_model == 1 && f.resampling == 0 && !f.blocks.empty())
+        seen.insert("motion model 1, resampling 0");
       if (f.blocks.empty()) seen.insert("face without blocks");
       if (f.blocks.empty() && map.header.alpha) seen.insert("alpha, face without blocks");
       std::uint64_t source0_area = 0;
@@ -172,6 +149,7 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
                                    "motion model 1",
                                    "resampling 0",
                                    "resampling 1",
+                                   "motion model 1, resampling 0",
                                    "face without blocks",
                                    "quadratic",
                                    "linear",

@@ -1,4 +1,5 @@
-// The codec's core on mmscene sequences (issue 3): exactness on a slide,
+// The codec's core on mmscene sequences, whose true frames and depths are
+// known, so every in-between can be judged: exactness on a slide,
 // priority against a Z-buffer, holes, quadratic terms, the quadtree knob and
 // in-between quality against the references.
 #include <gtest/gtest.h>
@@ -8,11 +9,11 @@
 #include <map>
 #include <string>
 
+#include "mm/analysis/metrics.h"
+#include "mm/analysis/reference.h"
 #include "mm/core/synthesize.h"
 #include "mm/encoder/arc_encoder.h"
 #include "mm/encoder/correspondence.h"
-#include "mm/encoder/metrics.h"
-#include "mm/encoder/reference.h"
 #include "museum_arc.h"
 #include "position_error.h"
 
@@ -42,7 +43,7 @@ struct Quality {
 // Mean in-between PSNR (from the summed squared error of all in-betweens).
 Quality in_between_quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc,
                            mm::core::Resampling resampling = mm::core::Resampling::nearest) {
-  mm::enc::PsnrAccumulator codec, exact, repeat;
+  mm::analysis::PsnrAccumulator codec, exact, repeat;
   const mm::RgbImage* sources[2] = {&arc.frames.front().color, &arc.frames.back().color};
   const int spacing = int(arc.frames.size()) - 1;
   mm::core::SynthesisScratch scratch;
@@ -55,10 +56,10 @@ Quality in_between_quality(const MuseumArc& arc, const mm::enc::ArcEncoding& enc
     const auto* exact_params = enc.face.motion_model == 1 ? &enc.projective[std::size_t(k - 1)] : nullptr;
     mm::core::synthesize(enc.face, sources, mm::core::face_params(enc.face, t, exact_params), options,
                          scratch, out);
-    codec.add(mm::enc::psnr(out, truth));
-    exact.add(mm::enc::psnr(
-        mm::enc::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth));
-    repeat.add(mm::enc::psnr(2 * k <= spacing ? *sources[0] : *sources[1], truth));
+    codec.add(mm::analysis::psnr(out, truth));
+    exact.add(mm::analysis::psnr(
+        mm::analysis::exact_reprojection(arc.a(), arc.b(), arc.cameras[std::size_t(k)], t).image, truth));
+    repeat.add(mm::analysis::psnr(2 * k <= spacing ? *sources[0] : *sources[1], truth));
   }
   return {codec.total().rgb, exact.total().rgb, repeat.total().rgb};
 }

@@ -37,6 +37,12 @@ soname=$(objdump -p "$lib/libmmdec.so" | awk '$1 == "SONAME" { print $2 }')
 [[ $soname =~ ^libmmdec\.so\.[0-9]+$ ]] || fail "soname '$soname' carries no ABI version"
 [ -e "$lib/$soname" ] || fail "no $soname link installed"
 
+# Dependencies: what a player's packager provides, nothing more.
+readelf -d "$lib/libmmdec.so" | awk '/NEEDED/ { gsub(/[][]/, "", $NF); print $NF }' > needed.txt
+if grep -vE '^lib(zstd|dav1d|stdc\+\+|gcc_s|c|m|pthread)\.so' needed.txt > extra.txt; then
+  fail "libmmdec.so needs libraries beyond zstd, dav1d and the C/C++ runtimes: $(tr '\n' ' ' < extra.txt)"
+fi
+
 # Exported symbols: exactly the functions the header declares.
 nm -D --defined-only "$lib/libmmdec.so" > dynsym.txt
 awk '{ print $NF }' dynsym.txt | sort > exported.txt

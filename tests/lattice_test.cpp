@@ -6,8 +6,8 @@
 
 #include <cmath>
 
+#include "mm/analysis/metrics.h"
 #include "mm/encoder/lattice_encoder.h"
-#include "mm/encoder/metrics.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"
@@ -59,7 +59,7 @@ TEST(Lattice, ViewsBetweenNodesBeatTheNearestNodeByEightDb) {
   mmdec_default_settings(&s);
   MmdecContext* c = nullptr;
   ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &s), 0) << mmdec_last_error(c);
-  mm::enc::PsnrAccumulator views, nearest;
+  mm::analysis::PsnrAccumulator views, nearest;
   for (std::uint32_t i = 0; i < l.frames.size(); ++i) {
     MmdecPicture p;
     ASSERT_EQ(mmdec_decode_frame(c, i, &p), 0) << mmdec_last_error(c);
@@ -75,8 +75,8 @@ TEST(Lattice, ViewsBetweenNodesBeatTheNearestNodeByEightDb) {
     const int nc = std::clamp(int(std::lround(col / 2.0 - 0.01)) * 2, 0, 4);
     const int nr = std::clamp(int(std::lround(row / 2.0 - 0.01)) * 2, 0, 2);
     const std::size_t node_frame = std::size_t(nr * 5 + nc);
-    views.add(mm::enc::psnr(img, l.frames[i].color));
-    nearest.add(mm::enc::psnr(l.frames[node_frame].color, l.frames[i].color));
+    views.add(mm::analysis::psnr(img, l.frames[i].color));
+    nearest.add(mm::analysis::psnr(l.frames[node_frame].color, l.frames[i].color));
   }
   mmdec_close(&c);
   std::printf("5x3 lattice, nodes 2 apart: views between nodes %.2f dB, nearest node %.2f dB; %zu bytes\n",

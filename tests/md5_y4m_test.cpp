@@ -10,17 +10,17 @@
 #include <string>
 #include <vector>
 
-#include "common/md5.h"
 #include "common/y4m_writer.h"
+#include "mm/analysis/md5.h"
 #include "mm/common/image.h"
 
 namespace {
 
-using mm::cli::Md5;
+using mm::analysis::Md5;
 using mm::cli::Y4mWriter;
 
 std::string md5_hex(const std::string& s) {
-  return mm::cli::md5_hex(s.data(), s.size());
+  return mm::analysis::md5_hex(s.data(), s.size());
 }
 
 std::string hex(const std::array<std::uint8_t, 16>& digest) {
@@ -53,7 +53,7 @@ TEST(Md5, Rfc1321TestSuite) {
 }
 
 TEST(Md5, NullPointerWithZeroLengthIsTheEmptyMessage) {
-  EXPECT_EQ(mm::cli::md5_hex(nullptr, 0), "d41d8cd98f00b204e9800998ecf8427e");
+  EXPECT_EQ(mm::analysis::md5_hex(nullptr, 0), "d41d8cd98f00b204e9800998ecf8427e");
   Md5 md5;
   md5.update(nullptr, 0);
   EXPECT_EQ(hex(md5.finish()), "d41d8cd98f00b204e9800998ecf8427e");
@@ -73,7 +73,7 @@ TEST(Md5, LengthsAroundThePaddingBoundaries) {
       {120, "bf240b8b7407fba3805adeec63a03b77"}, {128, "3e93b378458b77da96b2357c3bda8cc2"},
       {200, "f9914cd8b67085ceb02d1eba3ff2dc0c"},
   };
-  for (const auto& c : cases) EXPECT_EQ(mm::cli::md5_hex(buf.data(), c.n), c.digest) << "n = " << c.n;
+  for (const auto& c : cases) EXPECT_EQ(mm::analysis::md5_hex(buf.data(), c.n), c.digest) << "n = " << c.n;
 }
 
 TEST(Md5, AMillionAs) {

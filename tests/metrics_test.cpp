@@ -1,7 +1,7 @@
 // PSNR and SSIM against values worked out from their definitions: exact
 // per-channel errors, masks, noise of growing amplitude, a naive double
 // precision SSIM written out here, and the sequence accumulator.
-#include "mm/encoder/metrics.h"
+#include "mm/analysis/metrics.h"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +17,8 @@
 namespace {
 
 using mm::RgbImage;
-using mm::enc::Psnr;
-using mm::enc::PsnrAccumulator;
+using mm::analysis::Psnr;
+using mm::analysis::PsnrAccumulator;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -69,7 +69,7 @@ RgbImage add_noise(const RgbImage& img, const std::vector<double>& n, double amp
 // SSIM written out from its definition in double precision: explicit 11x11
 // Gaussian window (sigma 1.5, normalised), border pixels mirrored without
 // repeating the edge (BORDER_REFLECT_101: index -1 -> 1, n -> n - 2), as in
-// mm::enc::ssim.
+// mm::analysis::ssim.
 double naive_ssim(const RgbImage& a, const RgbImage& b) {
   double g[11], sum = 0;
   for (int k = 0; k < 11; ++k) sum += g[k] = std::exp(-(k - 5) * (k - 5) / (2 * 1.5 * 1.5));
@@ -104,14 +104,14 @@ double naive_ssim(const RgbImage& a, const RgbImage& b) {
 
 TEST(Psnr, IdenticalImagesAreInfiniteAndSsimIsOne) {
   const RgbImage img = textured(40, 30);
-  const Psnr p = mm::enc::psnr(img, img);
+  const Psnr p = mm::analysis::psnr(img, img);
   EXPECT_EQ(p.r, kInf);
   EXPECT_EQ(p.g, kInf);
   EXPECT_EQ(p.b, kInf);
   EXPECT_EQ(p.rgb, kInf);
   EXPECT_EQ(p.mse_rgb, 0.0);
   EXPECT_EQ(p.pixels, 40u * 30u);
-  EXPECT_NEAR(mm::enc::ssim(img, img), 1.0, 1e-9);
+  EXPECT_NEAR(mm::analysis::ssim(img, img), 1.0, 1e-9);
 }
 
 TEST(Psnr, RedOffByFiveEverywhere) {
@@ -124,7 +124,7 @@ TEST(Psnr, RedOffByFiveEverywhere) {
       red = std::uint8_t((x + y) % 2 ? red + 5 : red - 5);
     }
   }
-  const Psnr p = mm::enc::psnr(test, ref);
+  const Psnr p = mm::analysis::psnr(test, ref);
   EXPECT_NEAR(p.r, db(25.0), 1e-12);
   EXPECT_EQ(p.g, kInf);
   EXPECT_EQ(p.b, kInf);
@@ -152,23 +152,23 @@ TEST(Psnr, MaskIgnoresErrorsOutsideIt) {
       }
     }
   }
-  const Psnr p = mm::enc::psnr(test, ref, &mask);
+  const Psnr p = mm::analysis::psnr(test, ref, &mask);
   EXPECT_EQ(p.pixels, selected);
   EXPECT_EQ(p.r, kInf);
   EXPECT_NEAR(p.g, db(9.0), 1e-12);
   EXPECT_EQ(p.b, kInf);
   EXPECT_NEAR(p.rgb, db(3.0), 1e-12);
-  EXPECT_LT(mm::enc::psnr(test, ref).rgb, 15.0);  // without the mask the errors outside dominate
+  EXPECT_LT(mm::analysis::psnr(test, ref).rgb, 15.0);  // without the mask the errors outside dominate
 
   const std::vector<std::uint8_t> none(mask.size(), 0);
-  const Psnr empty = mm::enc::psnr(test, ref, &none);
+  const Psnr empty = mm::analysis::psnr(test, ref, &none);
   EXPECT_EQ(empty.pixels, 0u);
   EXPECT_TRUE(std::isnan(empty.rgb));
   EXPECT_TRUE(std::isnan(empty.r));
   EXPECT_TRUE(std::isnan(empty.mse_rgb));
 
   const std::vector<std::uint8_t> short_mask(mask.size() - 1, 1);
-  EXPECT_THROW(mm::enc::psnr(test, ref, &short_mask), std::invalid_argument);
+  EXPECT_THROW(mm::analysis::psnr(test, ref, &short_mask), std::invalid_argument);
 }
 
 TEST(Ssim, DecreasesAsNoiseGrows) {
@@ -177,8 +177,8 @@ TEST(Ssim, DecreasesAsNoiseGrows) {
   double previous_ssim = 1.0, previous_psnr = kInf;
   for (const double amplitude : {1.0, 3.0, 6.0, 12.0, 25.0, 50.0}) {
     const RgbImage test = add_noise(ref, n, amplitude);
-    const double s = mm::enc::ssim(test, ref);
-    const double p = mm::enc::psnr(test, ref).rgb;
+    const double s = mm::analysis::ssim(test, ref);
+    const double p = mm::analysis::psnr(test, ref).rgb;
     EXPECT_LT(s, previous_ssim) << "amplitude " << amplitude;
     EXPECT_LT(p, previous_psnr) << "amplitude " << amplitude;
     previous_ssim = s;
@@ -191,11 +191,11 @@ TEST(Ssim, ConstantShiftKeepsStructure) {
   const RgbImage ref = textured(64, 48, 60, 245);
   RgbImage test = ref;
   for (std::uint8_t& v : test.pixels) v = std::uint8_t(v + 10);  // ref <= 245, no wrap-around
-  const Psnr p = mm::enc::psnr(test, ref);
+  const Psnr p = mm::analysis::psnr(test, ref);
   EXPECT_NEAR(p.rgb, 28.1308, 1e-4);  // 10 log10(255^2 / 100)
   EXPECT_NEAR(p.rgb, db(100.0), 1e-12);
-  EXPECT_GT(mm::enc::ssim(test, ref), 0.95);
-  EXPECT_LT(mm::enc::ssim(test, ref), 1.0);
+  EXPECT_GT(mm::analysis::ssim(test, ref), 0.95);
+  EXPECT_LT(mm::analysis::ssim(test, ref), 1.0);
 }
 
 TEST(Ssim, MatchesNaiveReference) {
@@ -205,15 +205,15 @@ TEST(Ssim, MatchesNaiveReference) {
   // Both are double precision, so they agree to rounding (~1e-15). The bound
   // is far tighter than 1e-3 on purpose: another border rule (BORDER_REFLECT
   // or BORDER_REPLICATE) moves this value by only 4e-4 to 6e-4.
-  EXPECT_NEAR(mm::enc::ssim(test, ref), expected, 1e-9);
+  EXPECT_NEAR(mm::analysis::ssim(test, ref), expected, 1e-9);
   EXPECT_LT(expected, 0.99);  // a non-trivial value, not the 1 of identical images
-  EXPECT_NEAR(mm::enc::ssim(ref, test), expected, 1e-9);  // symmetric
+  EXPECT_NEAR(mm::analysis::ssim(ref, test), expected, 1e-9);  // symmetric
 }
 
 TEST(Metrics, SizeMismatchThrowsNamingBothSizes) {
   const RgbImage a(4, 3), b(3, 4);
-  for (const auto& call : {+[](const RgbImage&x, const RgbImage&y) { (void)mm::enc::psnr(x, y); },
-                           +[](const RgbImage&x, const RgbImage&y) { (void)mm::enc::ssim(x, y); }}) {
+  for (const auto& call : {+[](const RgbImage&x, const RgbImage&y) { (void)mm::analysis::psnr(x, y); },
+                           +[](const RgbImage&x, const RgbImage&y) { (void)mm::analysis::ssim(x, y); }}) {
     try {
       call(a, b);
       ADD_FAILURE() << "no exception";
@@ -225,7 +225,7 @@ TEST(Metrics, SizeMismatchThrowsNamingBothSizes) {
   }
   RgbImage broken(4, 3);
   broken.pixels.pop_back();  // buffer not matching width x height
-  EXPECT_THROW(mm::enc::psnr(broken, a), std::invalid_argument);
+  EXPECT_THROW(mm::analysis::psnr(broken, a), std::invalid_argument);
 }
 
 TEST(PsnrAccumulator, TotalComesFromSummedSquaredError) {
@@ -233,7 +233,7 @@ TEST(PsnrAccumulator, TotalComesFromSummedSquaredError) {
   RgbImage off1 = ref, off2 = ref;
   for (std::uint8_t& v : off1.pixels) v = std::uint8_t(v + 1);  // MSE 1
   for (std::uint8_t& v : off2.pixels) v = std::uint8_t(v - 2);  // MSE 4
-  const Psnr f1 = mm::enc::psnr(off1, ref), f2 = mm::enc::psnr(off2, ref);
+  const Psnr f1 = mm::analysis::psnr(off1, ref), f2 = mm::analysis::psnr(off2, ref);
   ASSERT_NEAR(f1.mse_rgb, 1.0, 1e-12);
   ASSERT_NEAR(f2.mse_rgb, 4.0, 1e-12);
 
@@ -253,7 +253,7 @@ TEST(PsnrAccumulator, TotalComesFromSummedSquaredError) {
   EXPECT_GT(acc.mean_of_frame_psnr(), t.rgb + 0.1);
 
   // An exact frame adds pixels but no error: the total stays finite.
-  acc.add(mm::enc::psnr(ref, ref));
+  acc.add(mm::analysis::psnr(ref, ref));
   EXPECT_NEAR(acc.total().mse_rgb, 5.0 / 3.0, 1e-12);
   EXPECT_NEAR(acc.total().r, db(5.0 / 3.0), 1e-9);
   EXPECT_EQ(acc.mean_of_frame_psnr(), kInf);
@@ -269,8 +269,8 @@ TEST(PsnrAccumulator, FramesAreWeightedByPixelCountAndEmptyIsNaN) {
   RgbImage small_off = small, big_off = big;
   for (std::uint8_t& v : small_off.pixels) v = std::uint8_t(v + 4);  // MSE 16 over 16 pixels
   for (std::uint8_t& v : big_off.pixels) v = std::uint8_t(v + 2);    // MSE 4 over 48 pixels
-  acc.add(mm::enc::psnr(small_off, small));
-  acc.add(mm::enc::psnr(big_off, big));
+  acc.add(mm::analysis::psnr(small_off, small));
+  acc.add(mm::analysis::psnr(big_off, big));
   acc.add(Psnr{});  // pixels == 0: ignored
   EXPECT_EQ(acc.frames(), 2u);
   EXPECT_NEAR(acc.total().mse_rgb, (16.0 * 16 + 4.0 * 48) / 64, 1e-12);

@@ -1,4 +1,4 @@
-// Closed segments encoded on their own and joined (spec.md 3.10): the joined
+// Closed segments encoded on their own and joined (spec.md 11.8): the joined
 // stream decodes to exactly the frames of its segments, and joining refuses
 // segments that do not fit together, naming the one at fault.
 #include <gtest/gtest.h>

@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "mm/encoder/metrics.h"
+#include "mm/analysis/metrics.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
@@ -131,7 +131,7 @@ Figures run(mm::scene::PathKind path, bool lossless, std::vector<std::uint8_t>* 
   EXPECT_EQ(info.has_alpha, 1u);
   EXPECT_EQ(info.version_minor, 2u);
   const mm::RgbImage bg = background();
-  mm::enc::PsnrAccumulator between;
+  mm::analysis::PsnrAccumulator between;
   for (std::uint32_t i = 0; i < info.frame_count; ++i) {
     MmdecFrameInfo fi;
     EXPECT_EQ(mmdec_get_frame_info(c, i, &fi), 0);
@@ -162,8 +162,8 @@ Figures run(mm::scene::PathKind path, bool lossless, std::vector<std::uint8_t>* 
       EXPECT_EQ(agree, d.alpha.size()) << "keyframe " << i;
       continue;
     }
-    const mm::enc::Psnr q =
-        mm::enc::psnr(composite(d.rgb, d.alpha, bg), composite(truth.color, truth.alpha, bg));
+    const mm::analysis::Psnr q =
+        mm::analysis::psnr(composite(d.rgb, d.alpha, bg), composite(truth.color, truth.alpha, bg));
     between.add(q);
     f.worst_frame_psnr = std::min(f.worst_frame_psnr, q.rgb);
     f.alpha_agreement = std::min(f.alpha_agreement, double(agree) / double(d.alpha.size()));

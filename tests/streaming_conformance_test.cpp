@@ -18,7 +18,8 @@
 #include <random>
 #include <sstream>
 
-#include "../tools/common/md5.h"
+#include "mm/analysis/md5.h"
+#include "mm/analysis/stream_md5.h"
 #include "streaming_feed.h"
 
 namespace {
@@ -55,9 +56,9 @@ std::string md5_lines(const std::vector<mm::testing::OutPicture>& pictures, std:
   std::string lines;
   for (const auto& p : pictures) {
     const std::size_t row = std::size_t(width) * pixel_bytes;
-    lines +=
-        mm::cli::md5_of_rows(p.rows.data(), std::ptrdiff_t(row), row, std::uint32_t(p.rows.size() / row));
-    lines += "  " + std::to_string(p.frame_index) + "\n";
+    lines += mm::analysis::md5_line(mm::analysis::md5_of_rows(p.rows.data(), std::ptrdiff_t(row), row,
+                                                              std::uint32_t(p.rows.size() / row)),
+                                    p.frame_index);
   }
   return lines;
 }

@@ -19,18 +19,18 @@ add_executable(mmscene mmscene.cpp)
 target_link_libraries(mmscene PRIVATE mm_scene_writer CLI11::CLI11)
 mm_project_warnings(mmscene)
 
-add_library(mm_cli_common STATIC common/downsample.cpp common/md5.cpp common/motion_blur.cpp
-  common/motion_extent.cpp common/y4m_writer.cpp)
+add_library(mm_cli_common STATIC common/downsample.cpp common/motion_blur.cpp
+  common/y4m_writer.cpp)
 target_include_directories(mm_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder mm_bitstream)
 mm_project_warnings(mm_cli_common)
 
-add_executable(mmenc mmenc.cpp)
+add_executable(mmenc mmenc.cpp mmenc_options.cpp)
 target_link_libraries(mmenc PRIVATE mm_encoder mm_input mm_imageio CLI11::CLI11 nlohmann_json::nlohmann_json)
 mm_project_warnings(mmenc)
 
-add_executable(mmdec mmdec.cpp)
-target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_metrics CLI11::CLI11
+add_executable(mmdec mmdec.cpp mmdec_options.cpp)
+target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_analysis_stream CLI11::CLI11
   nlohmann_json::nlohmann_json)
 mm_project_warnings(mmdec)
 

@@ -1,14 +1,15 @@
 // mmdec: a morph-map stream in; PNG frames, YUV4MPEG2, per-frame MD5s or
 // PSNR against the original renders out. Built only on the public C API.
+// stdout carries only what was asked for (MD5 lines, the Y4M stream, the
+// PSNR report); progress and summaries go to stderr.
 #include "mmdec/mmdec.h"
 
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -19,17 +20,20 @@
 
 #include "common/cli_util.h"
 #include "common/downsample.h"
-#include "common/md5.h"
+#include "common/mmdec_handle.h"
 #include "common/motion_blur.h"
 #include "common/y4m_writer.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
-#include "mm/encoder/metrics.h"
+#include "mm/analysis/metrics.h"
+#include "mm/analysis/stream_md5.h"
+#include "mmdec_options.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using mm::cli::MmdecOptions;
 
 std::size_t bytes_per_pixel(const MmdecPicture& p) {
   return p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3;
@@ -71,12 +75,6 @@ void write_shown_png(const fs::path& path, const mm::RgbImage& rgb, const MmdecP
   mm::io::write_png(path, out);
 }
 
-// MD5 of the visible area: rows top to bottom, R, G, B (and A, for a stream
-// with alpha) per pixel (spec.md 5.5).
-std::string picture_md5(const MmdecPicture& p) {
-  return mm::cli::md5_of_rows(p.data, p.stride, std::size_t(p.width) * bytes_per_pixel(p), p.height);
-}
-
 struct Md5Expectation {
   std::vector<std::pair<std::uint32_t, std::string>> lines;
 };
@@ -99,366 +97,381 @@ bool read_md5_file(const std::string& path, Md5Expectation& out, std::string& er
   return true;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"mmdec: decode a morph-map stream to PNG frames, Y4M, MD5s, or PSNR against the originals",
-               "mmdec"};
-  std::string input, out_dir, y4m_path, md5_path, verify_path, psnr_json, json_path, frames_text;
-  bool md5 = false, quiet = false;
-  int threads = 0;
-  std::optional<double> view_t;
-  std::uint32_t view_face = 0;
-  app.add_option("input", input, "Stream (.mmv)")->required();
-  app.add_option("-o,--output", out_dir,
-                 "Write one PNG per frame into this directory (000000.png, ...); "
-                 "with --t, the PNG file of the view");
-  app.add_option("--y4m", y4m_path, "Write YUV4MPEG2 (4:4:4, BT.709 limited) to FILE, or - for stdout");
-  app.add_flag("--md5", md5, "Print '<md5>  <frame>' per frame (MD5 of the RGB bytes, spec.md 5.5)");
-  app.add_option("--verify", verify_path, "Check frames against an MD5 file; exit 1 at the first mismatch");
-  app.add_option("--psnr", psnr_json,
-                 "Compare with the originals of this transforms.json (per frame and mean)");
-  app.add_option("--json", json_path, "With --psnr: write the per-frame figures as JSON");
-  app.add_option("--frames", frames_text, "Only frames A:B (inclusive; A: or :B leave one end open)");
-  app.add_option("--t", view_t, "Synthesise the view of --face at this t in [0, 1] instead of coded frames");
-  app.add_option("--face", view_face, "Face for --t")->capture_default_str();
-  app.add_option("--threads", threads, "Decoder threads (0: automatic); never changes the output");
-  int downsample = 1;
-  app.add_option("--downsample", downsample,
-                 "Box-filter K x K pixels into one after decoding (anti-aliasing after morphing: encode "
-                 "renders K times the size, unfiltered); applies to -o, --y4m, --psnr")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 64));
-  std::string motion_blur_text = "1";
-  app.add_option("--motion-blur", motion_blur_text,
-                 "N, auto or auto:STEP. Integrate each frame over its exposure from N views spaced evenly "
-                 "across it (paper 4.2; a box filter in time); applies to -o, --y4m, --psnr. auto picks N "
-                 "per frame from the largest block offset: N = ceil(D / STEP) in [1, 64], D the longest "
-                 "path in pixels any block travels during the frame's exposure, STEP 1 px unless given "
-                 "(so sub-frames are at most STEP apart anywhere; a still camera gets N = 1)")
-      ->capture_default_str();
-  std::string background_path;
-  app.add_option("--background", background_path,
-                 "A stream with alpha (a sprite): -o writes it composited over this image (of the frame "
-                 "size) instead of as RGBA PNGs");
-  app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
-  CLI11_PARSE(app, argc, argv);
-  int motion_blur = 1;  // fixed N; 0: adaptive
-  mm::cli::AdaptiveBlur blur_rule;
-  {
-    const std::string& m = motion_blur_text;
-    char* end = nullptr;
-    if (m == "auto" || m.rfind("auto:", 0) == 0) {
-      motion_blur = 0;
-      if (m.size() > 4) {
-        blur_rule.step_px = std::strtod(m.c_str() + 5, &end);
-        if (end == m.c_str() + 5 || *end || !(blur_rule.step_px >= 0.05 && blur_rule.step_px <= 1000)) {
-          std::fprintf(stderr, "mmdec: --motion-blur %s: STEP must be a number of pixels in [0.05, 1000]\n",
-                       m.c_str());
-          return 2;
-        }
-      }
-    } else {
-      const long n = std::strtol(m.c_str(), &end, 10);
-      if (m.empty() || *end || n < 1 || n > 256) {
-        std::fprintf(stderr, "mmdec: --motion-blur %s: expected N in [1, 256], auto or auto:STEP\n",
-                     m.c_str());
-        return 2;
-      }
-      motion_blur = int(n);
-    }
-  }
-  const bool blurring = motion_blur != 1;
-
+// The open stream and what every mode needs of it.
+struct Stream {
   std::vector<std::uint8_t> bytes;
+  mm::cli::Decoder decoder;
+  MmdecStreamInfo info{};
+  std::optional<mm::RgbImage> background;
+  std::uint32_t out_width = 0, out_height = 0;  // after --downsample
+
+  MmdecContext* ctx() const { return decoder.get(); }
+  const mm::RgbImage* backdrop() const { return background ? &*background : nullptr; }
+};
+
+// Reads and opens the stream. 0, or the exit status.
+int open_stream(const MmdecOptions& o, Stream& s) {
   try {
-    bytes = mm::io::read_binary_file(input);
+    s.bytes = mm::io::read_binary_file(o.input);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mmdec: %s\n", e.what());
     return 1;
   }
   MmdecSettings settings;
   mmdec_default_settings(&settings);
-  settings.n_threads = threads;
-  settings.output_alpha = blurring ? 0 : 1;  // a sprite's pictures with alpha (blurred frames are RGB)
-  MmdecContext* ctx = nullptr;
-  if (const int r = mmdec_open(&ctx, bytes.data(), bytes.size(), &settings); r < 0) {
-    std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(),
-                 ctx ? mmdec_last_error(ctx) : mmdec_error_string(r));
-    mmdec_close(&ctx);
+  settings.n_threads = o.threads;
+  settings.output_alpha = o.blurring() ? 0 : 1;  // a sprite's pictures with alpha (blurred frames are RGB)
+  if (const int r = s.decoder.open(s.bytes.data(), s.bytes.size(), settings); r < 0) {
+    std::fprintf(stderr, "mmdec: %s: %s\n", o.input.c_str(), s.decoder.error(r));
     return 1;
   }
-  MmdecStreamInfo info;
-  mmdec_get_info(ctx, &info);
-  std::optional<mm::RgbImage> background;
-  if (!background_path.empty()) {
-    try {
-      background = mm::io::read_rgb8(background_path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "mmdec: %s\n", e.what());
-      mmdec_close(&ctx);
-      return 1;
-    }
-    if (!info.has_alpha || downsample > 1 || blurring || std::uint32_t(background->width) != info.width ||
-        std::uint32_t(background->height) != info.height) {
-      std::fprintf(stderr,
-                   "mmdec: --background needs a stream with alpha, a %ux%u image, and no --downsample or "
-                   "--motion-blur\n",
-                   info.width, info.height);
-      mmdec_close(&ctx);
-      return 2;
-    }
+  mmdec_get_info(s.ctx(), &s.info);
+  s.out_width = s.info.width / std::uint32_t(o.downsample);
+  s.out_height = s.info.height / std::uint32_t(o.downsample);
+  return 0;
+}
+
+// --background: read, and only for a sprite shown as decoded. 0, or the exit status.
+int load_background(const MmdecOptions& o, Stream& s) {
+  if (o.background_path.empty()) return 0;
+  try {
+    s.background = mm::io::read_rgb8(o.background_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 1;
   }
-  const mm::RgbImage* backdrop = background ? &*background : nullptr;
-  int status = 0;
-  if ((downsample > 1 || blurring) && (md5 || !verify_path.empty())) {
-    std::fprintf(
-        stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample and --motion-blur\n");
-    mmdec_close(&ctx);
+  if (!s.info.has_alpha || o.downsample > 1 || o.blurring() ||
+      std::uint32_t(s.background->width) != s.info.width ||
+      std::uint32_t(s.background->height) != s.info.height) {
+    std::fprintf(stderr,
+                 "mmdec: --background needs a stream with alpha, a %ux%u image, and no --downsample or "
+                 "--motion-blur\n",
+                 s.info.width, s.info.height);
     return 2;
   }
-  if (downsample > 1) {
-    if (info.width % std::uint32_t(downsample) || info.height % std::uint32_t(downsample)) {
-      std::fprintf(stderr, "mmdec: --downsample %d does not divide %s's frame size %ux%u\n", downsample,
-                   input.c_str(), info.width, info.height);
-      mmdec_close(&ctx);
-      return 2;
-    }
-  }
-  // What the frames are shown as: decoded, then filtered when asked.
-  auto shown = [&](const MmdecPicture& p) { return mm::cli::box_downsample(to_image(p), downsample); };
-  const std::uint32_t out_width = info.width / std::uint32_t(downsample),
-                      out_height = info.height / std::uint32_t(downsample);
+  return 0;
+}
 
-  if (view_t) {
-    if (!(*view_t >= 0.0 && *view_t <= 1.0)) {
-      std::fprintf(stderr, "mmdec: --t %g is outside [0, 1]\n", *view_t);
-      mmdec_close(&ctx);
-      return 2;
-    }
-    MmdecPicture pic;
-    const std::uint32_t t = std::uint32_t(std::lround(*view_t * 65536.0));
-    if (mmdec_synthesize(ctx, view_face, t, &pic) < 0) {
-      std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(), mmdec_last_error(ctx));
-      mmdec_close(&ctx);
-      return 1;
-    }
-    if (md5) std::printf("%s  face%u@%u\n", picture_md5(pic).c_str(), view_face, t);
-    try {
-      if (!out_dir.empty()) write_shown_png(out_dir, shown(pic), pic, backdrop);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "mmdec: %s\n", e.what());
-      status = 1;
-    }
-    mmdec_picture_unref(&pic);
-    mmdec_close(&ctx);
-    return status;
+// Options that contradict each other or the stream. 0, or the exit status.
+int check_filters(const MmdecOptions& o, const Stream& s) {
+  if ((o.downsample > 1 || o.blurring()) && o.hashing()) {
+    std::fprintf(
+        stderr, "mmdec: --md5 and --verify hash the decoded pictures; drop --downsample and --motion-blur\n");
+    return 2;
   }
+  if (o.downsample > 1 &&
+      (s.info.width % std::uint32_t(o.downsample) || s.info.height % std::uint32_t(o.downsample))) {
+    std::fprintf(stderr, "mmdec: --downsample %d does not divide %s's frame size %ux%u\n", o.downsample,
+                 o.input.c_str(), s.info.width, s.info.height);
+    return 2;
+  }
+  return 0;
+}
 
-  std::uint32_t first = 0, last = info.frame_count - 1;
-  if (!frames_text.empty()) {
-    const auto range = mm::cli::parse_range(frames_text, info.frame_count);
-    if (!range) {
-      std::fprintf(stderr, "mmdec: --frames '%s' is not a range inside 0:%u\n", frames_text.c_str(),
-                   info.frame_count - 1);
-      mmdec_close(&ctx);
-      return 2;
-    }
-    std::tie(first, last) = *range;
+// --t: one view of --face, its MD5 (--md5) and its PNG (-o).
+int write_view(const MmdecOptions& o, const Stream& s) {
+  if (!(*o.view_t >= 0.0 && *o.view_t <= 1.0)) {
+    std::fprintf(stderr, "mmdec: --t %g is outside [0, 1]\n", *o.view_t);
+    return 2;
   }
+  mm::cli::Picture pic;
+  const std::uint32_t t = std::uint32_t(std::lround(*o.view_t * 65536.0));
+  if (pic.synthesize(s.ctx(), o.view_face, t) < 0) {
+    std::fprintf(stderr, "mmdec: %s: %s\n", o.input.c_str(), mmdec_last_error(s.ctx()));
+    return 1;
+  }
+  if (o.md5) std::printf("%s  face%u@%u\n", mm::analysis::picture_md5(*pic).c_str(), o.view_face, t);
+  try {
+    if (!o.out_dir.empty())
+      write_shown_png(o.out_dir, mm::cli::box_downsample(to_image(*pic), o.downsample), *pic, s.backdrop());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
 
-  mm::cli::MotionExtent motion;
-  if (motion_blur == 0) {
-    std::string error;
-    if (!motion.open(bytes.data(), bytes.size(), error)) {
-      std::fprintf(stderr, "mmdec: %s: %s\n", input.c_str(), error.c_str());
-      mmdec_close(&ctx);
-      return 1;
-    }
-  }
+// Everything the frame loop writes to or adds up.
+struct Outputs {
+  std::FILE* report = stdout;  // stderr when stdout carries the Y4M stream
+  Md5Expectation expected;     // --verify
+  std::size_t verified = 0;
+  std::optional<mm::input::SequenceInfo> originals;  // --psnr
+  std::FILE* y4m_file = nullptr;
+  std::string y4m_tmp;  // written, then renamed to the --y4m path when all went well
+  std::optional<mm::cli::Y4mWriter> y4m;
+  mm::analysis::PsnrAccumulator psnr_all, psnr_keys, psnr_between;
+  nlohmann::json per_frame = nlohmann::json::array();
+  double ms_keys = 0, ms_between = 0;
+  std::size_t n_keys = 0, n_between = 0;
   std::size_t blur_views = 0, blur_frames = 0;
   int blur_min = 0, blur_max = 0;
+};
 
-  Md5Expectation expected;
-  if (!verify_path.empty()) {
+// --verify's file and --psnr's originals (which must match the stream).
+// 0, or the exit status.
+int open_references(const MmdecOptions& o, const Stream& s, Outputs& out) {
+  if (!o.verify_path.empty()) {
     std::string error;
-    if (!read_md5_file(verify_path, expected, error)) {
+    if (!read_md5_file(o.verify_path, out.expected, error)) {
       std::fprintf(stderr, "mmdec: %s\n", error.c_str());
-      mmdec_close(&ctx);
       return 2;
     }
   }
-  std::optional<mm::input::SequenceInfo> originals;
   try {
-    if (!psnr_json.empty()) {
-      originals = mm::input::read_sequence(psnr_json);
-      if (originals->frames.size() != info.frame_count || std::uint32_t(originals->width) != out_width ||
-          std::uint32_t(originals->height) != out_height) {
+    if (!o.psnr_json.empty()) {
+      out.originals = mm::input::read_sequence(o.psnr_json);
+      if (out.originals->frames.size() != s.info.frame_count ||
+          std::uint32_t(out.originals->width) != s.out_width ||
+          std::uint32_t(out.originals->height) != s.out_height) {
         std::fprintf(stderr, "mmdec: %s does not describe this stream's %u frames of %ux%u\n",
-                     psnr_json.c_str(), info.frame_count, out_width, out_height);
-        mmdec_close(&ctx);
+                     o.psnr_json.c_str(), s.info.frame_count, s.out_width, s.out_height);
         return 2;
       }
     }
-    if (!out_dir.empty()) fs::create_directories(out_dir);
+    if (!o.out_dir.empty()) fs::create_directories(o.out_dir);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mmdec: %s\n", e.what());
-    mmdec_close(&ctx);
     return 1;
   }
+  return 0;
+}
 
-  std::FILE* y4m_file = nullptr;
-  std::string y4m_tmp;
-  if (!y4m_path.empty()) {
-    if (y4m_path == "-") {
-      y4m_file = stdout;
+// --y4m: stdout, or FILE.part until the last frame is written. 0, or the exit status.
+int open_y4m(const MmdecOptions& o, const Stream& s, Outputs& out) {
+  if (!o.y4m_path.empty()) {
+    if (o.y4m_path == "-") {
+      out.y4m_file = stdout;
     } else {
-      y4m_tmp = y4m_path + ".part";
-      y4m_file = std::fopen(y4m_tmp.c_str(), "wb");
-      if (!y4m_file) {
-        std::fprintf(stderr, "mmdec: %s: cannot create\n", y4m_tmp.c_str());
-        mmdec_close(&ctx);
+      out.y4m_tmp = o.y4m_path + ".part";
+      out.y4m_file = std::fopen(out.y4m_tmp.c_str(), "wb");
+      if (!out.y4m_file) {
+        std::fprintf(stderr, "mmdec: %s: cannot create\n", out.y4m_tmp.c_str());
         return 1;
       }
     }
   }
-  mm::cli::Y4mWriter y4m(y4m_file, int(out_width), int(out_height), int(info.frame_rate_num),
-                         int(info.frame_rate_den));
+  out.y4m.emplace(out.y4m_file, int(s.out_width), int(s.out_height), int(s.info.frame_rate_num),
+                  int(s.info.frame_rate_den));
   // stdout carries the Y4M stream when asked to, so reports go to stderr then.
-  std::FILE* report = y4m_file == stdout ? stderr : stdout;
+  out.report = out.y4m_file == stdout ? stderr : stdout;
+  return 0;
+}
 
-  mm::enc::PsnrAccumulator psnr_all, psnr_keys, psnr_between;
-  nlohmann::json per_frame = nlohmann::json::array();
-  double ms_keys = 0, ms_between = 0;
-  std::size_t n_keys = 0, n_between = 0;
-  mm::cli::Progress bar("mmdec", !quiet && isatty(STDERR_FILENO) != 0 && !md5);
-  std::size_t verified = 0;
+// The Y4M file closed, and renamed into place only if everything succeeded.
+void close_y4m(const MmdecOptions& o, Outputs& out, int status) {
+  if (!out.y4m_file || out.y4m_file == stdout) return;
+  const bool ok = std::fclose(out.y4m_file) == 0 && status == 0;
+  std::error_code ec;
+  if (ok) fs::rename(out.y4m_tmp, o.y4m_path, ec);
+  if (!ok || ec) fs::remove(out.y4m_tmp, ec);
+}
+
+// One coded frame: the decoded picture, and its motion-blurred version
+// when --motion-blur asks for more than one instant.
+struct Frame {
+  mm::cli::Picture pic;
+  mm::RgbImage blurred;
+  int sub_frames = 1;
+  double largest_offset = 0;  // --motion-blur auto's D
+  double ms = 0;
+  bool key = false;
+};
+
+// Decodes frame `i` (and blurs it). 0, or the exit status.
+int decode_frame(const MmdecOptions& o, const Stream& s, std::uint32_t i, Frame& f, Outputs& out) {
+  MmdecFrameInfo fi;
+  mmdec_get_frame_info(s.ctx(), i, &fi);
+  f.key = fi.kind == MMDEC_FRAME_NODE;
+  const auto t0 = Clock::now();
+  if (f.pic.decode(s.ctx(), i) < 0) {
+    std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", o.input.c_str(), i, mmdec_last_error(s.ctx()));
+    return 1;
+  }
+  f.sub_frames = o.motion_blur;
+  if (o.motion_blur == 0) {
+    f.sub_frames = mm::cli::adaptive_sub_frames(s.ctx(), s.info, i, o.blur_rule, &f.largest_offset);
+    out.blur_min = out.blur_frames ? std::min(out.blur_min, f.sub_frames) : f.sub_frames;
+    out.blur_max = std::max(out.blur_max, f.sub_frames);
+  }
+  if (o.blurring()) {
+    out.blur_views += std::size_t(f.sub_frames);
+    ++out.blur_frames;
+  }
+  if (f.sub_frames > 1) {
+    std::string why;
+    if (!mm::cli::motion_blurred_frame(s.ctx(), s.info, i, f.sub_frames, f.blurred, why)) {
+      std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", o.input.c_str(), i, why.c_str());
+      return 1;
+    }
+  }
+  f.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  (f.key ? out.ms_keys : out.ms_between) += f.ms;
+  ++(f.key ? out.n_keys : out.n_between);
+  return 0;
+}
+
+// --md5 and --verify for frame `i`. 0, or 1 on a mismatch.
+int hash_frame(const MmdecOptions& o, std::uint32_t i, const Frame& f, Outputs& out) {
+  const std::string digest = mm::analysis::picture_md5(*f.pic);
+  if (o.md5) std::fputs(mm::analysis::md5_line(digest, i).c_str(), out.report);
+  int status = 0;
+  for (const auto& [frame, want] : out.expected.lines) {
+    if (frame != i) continue;
+    ++out.verified;
+    if (want != digest) {
+      std::fprintf(stderr, "mmdec: frame %u: MD5 %s, expected %s (%s)\n", i, digest.c_str(), want.c_str(),
+                   o.verify_path.c_str());
+      status = 1;
+    }
+  }
+  return status;
+}
+
+// --psnr for frame `i`, shown as `image`.
+void measure_frame(const MmdecOptions& o, std::uint32_t i, const Frame& f, const mm::RgbImage& image,
+                   Outputs& out) {
+  const mm::input::FrameData truth = mm::input::load_frame(*out.originals, i);
+  const mm::analysis::Psnr p = mm::analysis::psnr(image, truth.color);
+  out.psnr_all.add(p);
+  (f.key ? out.psnr_keys : out.psnr_between).add(p);
+  out.per_frame.push_back({{"frame", i},
+                           {"keyframe", f.key},
+                           {"psnr", p.rgb},
+                           {"psnr_r", p.r},
+                           {"psnr_g", p.g},
+                           {"psnr_b", p.b},
+                           {"decode_ms", f.ms}});
+  if (o.blurring()) out.per_frame.back()["motion_blur_n"] = f.sub_frames;
+  if (o.motion_blur == 0) out.per_frame.back()["largest_offset_px"] = f.largest_offset;
+}
+
+// Everything asked of frame `i`: MD5s, PNG, Y4M, PSNR. 0, or the exit status.
+int emit_frame(const MmdecOptions& o, const Stream& s, std::uint32_t i, const Frame& f, Outputs& out) {
+  int status = 0;
+  try {
+    if (o.hashing()) status = hash_frame(o, i, f, out);
+    const bool shown = !o.out_dir.empty() || out.y4m_file || out.originals;
+    // What the frame is shown as: decoded (or blurred), then filtered when asked.
+    const mm::RgbImage image =
+        shown ? mm::cli::box_downsample(f.sub_frames > 1 ? f.blurred : to_image(*f.pic), o.downsample)
+              : mm::RgbImage();
+    if (!o.out_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06u.png", i);
+      write_shown_png(fs::path(o.out_dir) / name, image, *f.pic, s.backdrop());
+    }
+    if (out.y4m_file && !out.y4m->write_frame(image)) {
+      std::fprintf(stderr, "mmdec: %s: write error\n", o.y4m_path.c_str());
+      status = 1;
+    }
+    if (out.originals) measure_frame(o, i, f, image, out);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    status = 1;
+  }
+  return status;
+}
+
+// The end of --verify: some frame must have been checked. 0, or 1.
+int report_verify(const MmdecOptions& o, const Outputs& out) {
+  if (o.verify_path.empty()) return 0;
+  if (out.verified == 0) {
+    std::fprintf(stderr, "mmdec: %s lists none of the decoded frames\n", o.verify_path.c_str());
+    return 1;
+  }
+  if (!o.quiet) std::fprintf(stderr, "mmdec: %zu frames match %s\n", out.verified, o.verify_path.c_str());
+  return 0;
+}
+
+// The motion blur's views per frame: part of the PSNR report (the figures
+// it was measured with) when there is one, a summary on stderr otherwise.
+void report_blur(const MmdecOptions& o, const Outputs& out) {
+  if (o.quiet || !o.blurring() || !out.blur_frames) return;
+  std::fprintf(out.originals ? out.report : stderr,
+               "mmdec: motion blur: %zu views for %zu frames (N %d..%d per frame, mean %.2f)\n",
+               out.blur_views, out.blur_frames, o.motion_blur ? o.motion_blur : out.blur_min,
+               o.motion_blur ? o.motion_blur : out.blur_max,
+               double(out.blur_views) / double(out.blur_frames));
+}
+
+// --psnr's report (stdout, unless the Y4M stream is there) and --json. 0, or 1.
+int report_psnr(const MmdecOptions& o, const Outputs& out) {
+  if (!out.originals) return 0;
+  auto db = [](const mm::analysis::PsnrAccumulator& a) { return a.frames() ? a.total().rgb : 0.0; };
+  std::fprintf(out.report,
+               "mmdec: PSNR %.2f dB over %zu frames (keyframes %.2f dB x %zu, in-betweens %.2f dB x %zu)\n",
+               db(out.psnr_all), out.psnr_all.frames(), db(out.psnr_keys), out.psnr_keys.frames(),
+               db(out.psnr_between), out.psnr_between.frames());
+  if (o.json_path.empty()) return 0;
+  const nlohmann::json doc = {{"stream", o.input},
+                              {"psnr", db(out.psnr_all)},
+                              {"psnr_keyframes", db(out.psnr_keys)},
+                              {"psnr_inbetweens", db(out.psnr_between)},
+                              {"mean_frame_psnr", out.psnr_all.mean_of_frame_psnr()},
+                              {"frames", out.per_frame}};
+  try {
+    mm::io::write_text_file(o.json_path, doc.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+// The summaries after a successful run, on stderr.
+int report(const MmdecOptions& o, const Outputs& out) {
+  int status = report_verify(o, out);
+  if (status == 0) status = report_psnr(o, out);
+  if (status != 0) return status;
+  report_blur(o, out);
+  if (!o.quiet)
+    std::fprintf(stderr, "mmdec: decoded %zu keyframes (%.2f ms each) and %zu in-betweens (%.2f ms each)\n",
+                 out.n_keys, out.n_keys ? out.ms_keys / double(out.n_keys) : 0.0, out.n_between,
+                 out.n_between ? out.ms_between / double(out.n_between) : 0.0);
+  return 0;
+}
+
+// The coded frames of --frames (all by default) through every output asked for.
+int decode_frames(const MmdecOptions& o, const Stream& s) {
+  std::uint32_t first = 0, last = s.info.frame_count - 1;
+  if (!o.frames_text.empty()) {
+    const auto range = mm::cli::parse_range(o.frames_text, s.info.frame_count);
+    if (!range) {
+      std::fprintf(stderr, "mmdec: --frames '%s' is not a range inside 0:%u\n", o.frames_text.c_str(),
+                   s.info.frame_count - 1);
+      return 2;
+    }
+    std::tie(first, last) = *range;
+  }
+  Outputs out;
+  if (const int r = open_references(o, s, out); r != 0) return r;
+  if (const int r = open_y4m(o, s, out); r != 0) return r;
+  mm::cli::Progress bar("mmdec", !o.quiet && isatty(STDERR_FILENO) != 0 && !o.md5);
+  int status = 0;
   for (std::uint32_t i = first; i <= last && status == 0; ++i) {
-    MmdecFrameInfo fi;
-    mmdec_get_frame_info(ctx, i, &fi);
-    MmdecPicture pic;
-    const auto t0 = Clock::now();
-    if (mmdec_decode_frame(ctx, i, &pic) < 0) {
-      std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", input.c_str(), i, mmdec_last_error(ctx));
-      status = 1;
-      break;
-    }
-    mm::RgbImage blurred;
-    int sub_frames = motion_blur;
-    double largest_offset = 0;
-    if (motion_blur == 0) {
-      sub_frames = mm::cli::adaptive_sub_frames(ctx, info, motion, i, blur_rule, &largest_offset);
-      blur_min = blur_frames ? std::min(blur_min, sub_frames) : sub_frames;
-      blur_max = std::max(blur_max, sub_frames);
-    }
-    if (blurring) {
-      blur_views += std::size_t(sub_frames);
-      ++blur_frames;
-    }
-    if (sub_frames > 1) {
-      std::string why;
-      if (!mm::cli::motion_blurred_frame(ctx, info, i, sub_frames, blurred, why)) {
-        std::fprintf(stderr, "mmdec: %s: frame %u: %s\n", input.c_str(), i, why.c_str());
-        mmdec_picture_unref(&pic);
-        status = 1;
-        break;
-      }
-    }
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    const bool key = fi.kind == MMDEC_FRAME_NODE;
-    auto frame_image = [&] {
-      return mm::cli::box_downsample(sub_frames > 1 ? blurred : to_image(pic), downsample);
-    };
-    (key ? ms_keys : ms_between) += ms;
-    ++(key ? n_keys : n_between);
-    try {
-      const std::string digest = (md5 || !verify_path.empty()) ? picture_md5(pic) : "";
-      if (md5) std::fprintf(report, "%s  %u\n", digest.c_str(), i);
-      if (!verify_path.empty()) {
-        for (const auto& [frame, want] : expected.lines) {
-          if (frame != i) continue;
-          ++verified;
-          if (want != digest) {
-            std::fprintf(stderr, "mmdec: frame %u: MD5 %s, expected %s (%s)\n", i, digest.c_str(),
-                         want.c_str(), verify_path.c_str());
-            status = 1;
-          }
-        }
-      }
-      if (!out_dir.empty()) {
-        char name[32];
-        std::snprintf(name, sizeof name, "%06u.png", i);
-        write_shown_png(fs::path(out_dir) / name, frame_image(), pic, backdrop);
-      }
-      if (y4m_file && !y4m.write_frame(frame_image())) {
-        std::fprintf(stderr, "mmdec: %s: write error\n", y4m_path.c_str());
-        status = 1;
-      }
-      if (originals) {
-        const mm::input::FrameData truth = mm::input::load_frame(*originals, i);
-        const mm::enc::Psnr p = mm::enc::psnr(frame_image(), truth.color);
-        psnr_all.add(p);
-        (key ? psnr_keys : psnr_between).add(p);
-        per_frame.push_back({{"frame", i},
-                             {"keyframe", key},
-                             {"psnr", p.rgb},
-                             {"psnr_r", p.r},
-                             {"psnr_g", p.g},
-                             {"psnr_b", p.b},
-                             {"decode_ms", ms}});
-        if (blurring) per_frame.back()["motion_blur_n"] = sub_frames;
-        if (motion_blur == 0) per_frame.back()["largest_offset_px"] = largest_offset;
-      }
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "mmdec: %s\n", e.what());
-      status = 1;
-    }
-    mmdec_picture_unref(&pic);
+    Frame f;
+    status = decode_frame(o, s, i, f, out);
+    if (status != 0) break;
+    status = emit_frame(o, s, i, f, out);
     bar.update(int(i - first + 1), int(last - first + 1));
   }
-  if (y4m_file && y4m_file != stdout) {
-    const bool ok = std::fclose(y4m_file) == 0 && status == 0;
-    std::error_code ec;
-    if (ok) fs::rename(y4m_tmp, y4m_path, ec);
-    if (!ok || ec) fs::remove(y4m_tmp, ec);
-  }
-  if (status == 0 && !verify_path.empty()) {
-    if (verified == 0) {
-      std::fprintf(stderr, "mmdec: %s lists none of the decoded frames\n", verify_path.c_str());
-      status = 1;
-    } else if (!quiet) {
-      std::fprintf(report, "mmdec: %zu frames match %s\n", verified, verify_path.c_str());
-    }
-  }
-  if (status == 0 && originals) {
-    auto db = [](const mm::enc::PsnrAccumulator& a) { return a.frames() ? a.total().rgb : 0.0; };
-    std::fprintf(report,
-                 "mmdec: PSNR %.2f dB over %zu frames (keyframes %.2f dB x %zu, in-betweens %.2f dB x %zu)\n",
-                 db(psnr_all), psnr_all.frames(), db(psnr_keys), psnr_keys.frames(), db(psnr_between),
-                 psnr_between.frames());
-    if (!json_path.empty()) {
-      nlohmann::json doc = {{"stream", input},
-                            {"psnr", db(psnr_all)},
-                            {"psnr_keyframes", db(psnr_keys)},
-                            {"psnr_inbetweens", db(psnr_between)},
-                            {"mean_frame_psnr", psnr_all.mean_of_frame_psnr()},
-                            {"frames", per_frame}};
-      try {
-        mm::io::write_text_file(json_path, doc.dump(2) + "\n");
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "mmdec: %s\n", e.what());
-        status = 1;
-      }
-    }
-  }
-  if (status == 0 && !quiet && blurring && blur_frames)
-    std::fprintf(report, "mmdec: motion blur: %zu views for %zu frames (N %d..%d per frame, mean %.2f)\n",
-                 blur_views, blur_frames, motion_blur ? motion_blur : blur_min,
-                 motion_blur ? motion_blur : blur_max, double(blur_views) / double(blur_frames));
-  if (status == 0 && !quiet)
-    std::fprintf(report, "mmdec: decoded %zu keyframes (%.2f ms each) and %zu in-betweens (%.2f ms each)\n",
-                 n_keys, n_keys ? ms_keys / double(n_keys) : 0.0, n_between,
-                 n_between ? ms_between / double(n_between) : 0.0);
-  mmdec_close(&ctx);
-  return status;
+  close_y4m(o, out, status);
+  return status == 0 ? report(o, out) : status;
+}
+
+int run(const MmdecOptions& o) {
+  Stream s;
+  if (const int r = open_stream(o, s); r != 0) return r;
+  if (const int r = load_background(o, s); r != 0) return r;
+  if (const int r = check_filters(o, s); r != 0) return r;
+  return o.view_t ? write_view(o, s) : decode_frames(o, s);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MmdecOptions options;
+  if (const auto exit_status = mm::cli::parse_mmdec_options(argc, argv, options)) return *exit_status;
+  return run(options);
 }

@@ -1,12 +1,12 @@
 // Written from the description in RFC 1321, section 3: a 4-word state, 64-byte
 // blocks of 16 little-endian words, four rounds of 16 steps each, and the
 // message padded with 0x80, zeros and its bit length (little-endian, 64 bits).
-#include "common/md5.h"
+#include "mm/analysis/md5.h"
 
 #include <algorithm>
 #include <cstring>
 
-namespace mm::cli {
+namespace mm::analysis {
 namespace {
 
 // T[i] = floor(2^32 * |sin(i + 1)|), i = 0..63 (RFC 1321, 3.4).
@@ -153,4 +153,4 @@ std::string to_hex(const std::array<std::uint8_t, 16>& digest) {
   return hex;
 }
 
-}  // namespace mm::cli
+}  // namespace mm::analysis

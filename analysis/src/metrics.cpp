@@ -1,4 +1,4 @@
-#include "mm/encoder/metrics.h"
+#include "mm/analysis/metrics.h"
 
 #include <cmath>
 #include <limits>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace mm::enc {
+namespace mm::analysis {
 
 namespace {
 
@@ -52,10 +52,10 @@ double mse_from_db(double db) {
 }  // namespace
 
 Psnr psnr(const RgbImage& test, const RgbImage& reference, const std::vector<std::uint8_t>* mask) {
-  check_sizes("mm::enc::psnr", test, reference);
+  check_sizes("mm::analysis::psnr", test, reference);
   const std::size_t n = std::size_t(test.width) * std::size_t(test.height);
   if (mask && mask->size() != n) {
-    throw std::invalid_argument("mm::enc::psnr: mask has " + std::to_string(mask->size()) +
+    throw std::invalid_argument("mm::analysis::psnr: mask has " + std::to_string(mask->size()) +
                                 " entries but the images are " + size_of(test));
   }
   cv::Mat m;  // empty: every pixel counts
@@ -86,7 +86,7 @@ Psnr psnr(const RgbImage& test, const RgbImage& reference, const std::vector<std
 }
 
 double ssim(const RgbImage& test, const RgbImage& reference) {
-  check_sizes("mm::enc::ssim", test, reference);
+  check_sizes("mm::analysis::ssim", test, reference);
   if (test.width == 0 || test.height == 0) return kNaN;
 
   // Scalar::all: a plain double is Scalar(c, 0, 0, 0), which MatExpr only broadcasts to all
@@ -149,4 +149,4 @@ double PsnrAccumulator::mean_of_frame_psnr() const {
   return frames_ == 0 ? kNaN : frame_psnr_sum_ / double(frames_);
 }
 
-}  // namespace mm::enc
+}  // namespace mm::analysis

@@ -1,17 +1,25 @@
-#include "mm/encoder/reference.h"
+#include "mm/analysis/reference.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "mm/analysis/splat.h"
 #include "mm/bitstream/fixed_point.h"
 #include "mm/core/block_mover.h"
 #include "mm/core/canvas.h"
 #include "mm/core/hole_fill.h"
 #include "mm/encoder/correspondence.h"
-#include "priority.h"
+#include "mm/encoder/priority.h"
 
-namespace mm::enc {
+namespace mm::analysis {
+
+using enc::common_frame;
+using enc::PixelTracks;
+using enc::PriorityFrame;
+using enc::SourceView;
+using enc::track_pixels;
+
 namespace {
 
 std::uint16_t label_of(double depth, double nearest) {
@@ -54,7 +62,7 @@ ReferenceResult exact_reprojection(const SourceView& a, const SourceView& b, con
         const double u = target.k.cx + target.k.fx * p.x / zt, v = target.k.cy - target.k.fy * p.y / zt;
         if (!(u >= 0 && v >= 0 && u < w && v < h)) continue;
         const double depth = world.w == 0 ? std::numeric_limits<double>::infinity() : zt;
-        canvas.put_nearest(src, int(u), int(v), s.color->at(x, y), label_of(depth, kNear));
+        splat_nearest(canvas, src, int(u), int(v), s.color->at(x, y), label_of(depth, kNear));
       }
     }
   }
@@ -96,11 +104,11 @@ ReferenceResult zbuffer_warp(const RgbImage& a, const MorphMap& a_to_b, const Rg
         const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
         const float u = float(x) + 0.5f + s * m.offset[i].x, v = float(y) + 0.5f + s * m.offset[i].y;
         if (!(u >= 0 && v >= 0 && u < float(w) && v < float(h))) continue;
-        canvas.put_nearest(src, int(u), int(v), img.at(x, y), m.label[i]);
+        splat_nearest(canvas, src, int(u), int(v), img.at(x, y), m.label[i]);
       }
     }
   }
   return finish(canvas, t);
 }
 
-}  // namespace mm::enc
+}  // namespace mm::analysis

@@ -285,7 +285,7 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   if (declared != content_size) return error = "block list zstd frame does not declare content_size", false;
   // The content buffer is sized from content_size only once the frame's
   // blocks can produce that many bytes: within ContentLimit alone, a frame
-  // of a few bytes could make it tens of GB (Appendix A, item 11). A frame
+  // of a few bytes could make it tens of GB (spec.md 4.2, 9). A frame
   // that cannot is corrupt anyway (4.2): this finds it before allocating.
   if (content_size > zstd_output_bound(packed, packed_size))
     return error = "block list zstd frame is corrupt", false;

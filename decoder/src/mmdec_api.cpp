@@ -12,8 +12,16 @@
 using mm::dec::StreamSession;
 using mm::dec::api::guarded;
 
-// The settings kept their size: the new fields came out of the reserved bytes.
-static_assert(sizeof(MmdecSettings) == offsetof(MmdecSettings, allocator) + 56);
+// The settings' layout, as mmdec.h states it for each data model.
+static_assert(offsetof(MmdecSettings, max_pixels) == 8 && offsetof(MmdecSettings, allocator) == 16);
+static_assert(sizeof(void*) != 8 ||
+              (offsetof(MmdecSettings, logger_cookie) == 40 && offsetof(MmdecSettings, logger) == 48 &&
+               offsetof(MmdecSettings, max_frame_delay) == 56 && offsetof(MmdecSettings, output_alpha) == 60 &&
+               offsetof(MmdecSettings, reserved) == 64 && sizeof(MmdecSettings) == 72));
+static_assert(sizeof(void*) != 4 ||
+              (offsetof(MmdecSettings, logger_cookie) == 28 && offsetof(MmdecSettings, logger) == 32 &&
+               offsetof(MmdecSettings, max_frame_delay) == 36 && offsetof(MmdecSettings, output_alpha) == 40 &&
+               offsetof(MmdecSettings, reserved) == 44));
 static_assert(sizeof(void (*)(void)) == sizeof(void*));
 // Pictures of programs built against 0.1.0 end at `ref`.
 static_assert(mm::dec::api::kPictureV1Size == offsetof(MmdecPicture, ref) + sizeof(void*));
@@ -136,6 +144,15 @@ int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture
     const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, img, why), why);
     if (rc < 0) c->pool->give(std::move(img.pixels));
     return rc < 0 ? rc : hand_out(c, std::move(img), UINT32_MAX, out);
+  });
+}
+
+int mmdec_motion_extent(MmdecContext* c, uint32_t face_id, uint32_t t0, uint32_t t1, double* pixels) {
+  if (!c || !c->opened || !pixels) return MMDEC_ERR(EINVAL);
+  *pixels = 0;
+  return guarded(c, "mmdec_motion_extent", [&] {
+    std::string why;
+    return mm::dec::api::status_code(c, c->session.motion_extent(face_id, t0, t1, *pixels, why), why);
   });
 }
 

@@ -2,8 +2,9 @@
 
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/fixed_point.h"
-#include "mm/core/hole_patch.h"
+#include "mm/core/hole_patch_decoder.h"
 #include "mm/core/keyframe_decoder.h"
+#include "motion_extent.h"
 
 namespace mm::dec {
 namespace {
@@ -57,6 +58,16 @@ const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
   if (faces_.size() >= kFaceCache) faces_.pop_front();
   faces_.emplace_back(id, std::move(f));
   return &faces_.back().second;
+}
+
+bool StreamDecoder::motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,
+                                  std::string& error) {
+  if (ta > bs::kTOne || tb > bs::kTOne) return error = "t exceeds 65536", false;
+  const bs::Face* f = face(face_id, error);
+  if (!f) return false;
+  // Four steps follow a curved trajectory closely enough for a sample count.
+  pixels = largest_block_path(*f, int(header().width), int(header().height), ta, tb, 4);
+  return true;
 }
 
 bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,

@@ -26,6 +26,10 @@ class StreamDecoder {
   // `exact`: the frame's own projective params, if it carries them.
   bool synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
                        const std::vector<bs::ProjectiveParams>* exact = nullptr, std::uint32_t t2 = 0);
+  // mmdec_motion_extent: the longest path of a block of face `face_id`
+  // between the views at ta and tb (motion_extent.h).
+  bool motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,
+                     std::string& error);
   // After the records were replaced (a restarted or resumed stream): the
   // cached nodes and faces may no longer be theirs.
   void clear_caches();

@@ -129,6 +129,15 @@ StreamSession::Status StreamSession::synthesize(std::uint32_t face_id, std::uint
   return decoder_.synthesize_view(face_id, t, out, error) ? Status::ok : Status::failed;
 }
 
+StreamSession::Status StreamSession::motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb,
+                                                   double& pixels, std::string& error) {
+  if (open()) {
+    if (!records().has_header()) return Status::again;
+    if (face_id < records().header().face_count && !schedule_.face_ready(face_id)) return Status::again;
+  }
+  return decoder_.motion_extent(face_id, ta, tb, pixels, error) ? Status::ok : Status::failed;
+}
+
 std::int64_t StreamSession::frame_delay() const {
   if (!records().has_header()) return -1;
   if (ended_ && !records().resumed()) return std::int64_t(schedule_.max_held());

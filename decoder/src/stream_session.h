@@ -60,6 +60,8 @@ class StreamSession {
   // Errors here do not end the stream.
   Status decode_frame(std::uint32_t index, RgbImage& out, std::string& error);
   Status synthesize(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error);
+  Status motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,
+                       std::string& error);
 
   const bs::StreamScanner& records() const { return input_.scanner(); }
   // Streams with alpha: the alpha plane of the last picture decoded.

@@ -57,18 +57,25 @@ bool face_between(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t 
   return false;
 }
 
+// The motion extent of face `face` from ta to tb; 0 if it cannot be measured
+// (the view is then drawn as a still one would be).
+double extent(MmdecContext* ctx, std::uint32_t face, std::uint32_t ta, std::uint32_t tb) {
+  double pixels = 0;
+  return mmdec_motion_extent(ctx, face, ta, tb, &pixels) < 0 ? 0 : pixels;
+}
+
 }  // namespace
 
-int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, MotionExtent& motion,
-                        std::uint32_t frame, const AdaptiveBlur& rule, double* largest) {
+int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t frame,
+                        const AdaptiveBlur& rule, double* largest) {
   double d = 0;
   std::uint32_t face = 0, ta = 0, tb = 0;
   // The first half of the exposure lies between frames frame - 1 and frame,
   // the second between frame and frame + 1; each is half of that span in t.
   if (frame > 0 && face_between(ctx, info, frame - 1, face, ta, tb))
-    d += motion.largest_path(face, std::uint32_t(std::lround((double(ta) + tb) / 2)), tb);
+    d += extent(ctx, face, std::uint32_t(std::lround((double(ta) + tb) / 2)), tb);
   if (face_between(ctx, info, frame, face, ta, tb))
-    d += motion.largest_path(face, ta, std::uint32_t(std::lround((double(ta) + tb) / 2)));
+    d += extent(ctx, face, ta, std::uint32_t(std::lround((double(ta) + tb) / 2)));
   if (largest) *largest = d;
   const double n = std::ceil(d / std::max(rule.step_px, 1e-3) - 1e-9);
   return int(std::clamp(n, 1.0, double(std::max(1, rule.max_n))));

@@ -4,9 +4,9 @@
 // a view of their face at the t between theirs.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
-#include "common/motion_extent.h"
 #include "mm/common/image.h"
 #include "mmdec/mmdec.h"
 
@@ -30,7 +30,7 @@ struct AdaptiveBlur {
   double step_px = 1.0;
   int max_n = 64;
 };
-int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, MotionExtent& motion,
-                        std::uint32_t frame, const AdaptiveBlur& rule, double* largest = nullptr);
+int adaptive_sub_frames(MmdecContext* ctx, const MmdecStreamInfo& info, std::uint32_t frame,
+                        const AdaptiveBlur& rule, double* largest = nullptr);
 
 }  // namespace mm::cli

@@ -134,8 +134,17 @@ typedef struct MmdecPicAllocator {
 #define MMDEC_LOG_ERROR 0
 #define MMDEC_LOG_WARNING 1
 
+/* The layout is fixed for each data model: 72 bytes with the offsets 0, 8,
+ * 16, 40, 48, 56, 60, 64 on every LP64 platform (x86-64, AArch64, ...), the
+ * layout of version 0.1.0; on ILP32 (i386, ARM32, wasm32) the pointers are 4
+ * bytes, so the fields after them sit at 28, 32, 36, 40, 44 instead. Pointers
+ * take the platform's size in every C ABI, so one layout for both models
+ * would mean fields that are not pointers, which a C API should not impose.
+ * Field offsets never change between versions; new fields take reserved
+ * bytes. */
 typedef struct MmdecSettings {
   int n_threads;               /* 0: the library decides; results never depend on it */
+  uint32_t padding0;           /* zero: where LP64 pads, so ILP32 places max_pixels at 8 too */
   uint64_t max_pixels;         /* refuse streams with larger frames; 0: only the spec's limits */
   MmdecPicAllocator allocator; /* both callbacks NULL: the library's own buffers */
   /* Called with each error message (level MMDEC_LOG_ERROR) on the thread of
@@ -149,10 +158,7 @@ typedef struct MmdecSettings {
   /* Nonzero: pictures of a stream with alpha (a sprite, spec.md 5.8) are
    * MMDEC_PIXEL_RGBA32. 0: every picture is RGB24 (a sprite over black). */
   uint32_t output_alpha;
-  /* Zero; room for later fields: the settings keep the size they had in
-   * version 0.1.0 (5 pointers, max_frame_delay and output_alpha came out of
-   * 56 bytes). */
-  uint8_t reserved[48 - 5 * sizeof(void*)];
+  uint8_t reserved[8]; /* zero; room for later fields */
 } MmdecSettings;
 
 typedef struct MmdecStreamInfo {
@@ -202,6 +208,16 @@ MMDEC_API int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPic
 /* Synthesises the view of face `face_id` at t / 65536, t in [0, 65536]
  * (streaming: as mmdec_decode_frame). */
 MMDEC_API int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture* out);
+
+/* Motion extent: the longest path, in pixels, that any block of face
+ * `face_id` travels while its view goes from t0 / 65536 to t1 / 65536 (as
+ * mmdec_synthesize places the blocks, measured at a few instants between),
+ * into *pixels. For a player's motion blur (how many instants a frame's
+ * exposure needs) or a renderer's sampling rate; it decodes no keyframe.
+ * MMDEC_ERR(EBADMSG) for a face that is not in the stream or t > 65536
+ * (streaming: as mmdec_synthesize). */
+MMDEC_API int mmdec_motion_extent(MmdecContext* c, uint32_t face_id, uint32_t t0, uint32_t t1,
+                                  double* pixels);
 
 /*
  * Streaming. mmdec_open_stream opens an empty context; the stream is then

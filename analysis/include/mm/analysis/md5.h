@@ -1,5 +1,5 @@
-// MD5 message digest (RFC 1321), used by the command-line programs to print
-// checksums of decoded frames. Not for anything security related.
+// MD5 message digest (RFC 1321), the checksum of decoded pictures (spec.md
+// 5.5) for the tools, the conformance suite and the tests. Not for anything security related.
 #pragma once
 
 #include <array>
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-namespace mm::cli {
+namespace mm::analysis {
 
 // Incremental MD5: any number of update() calls, then finish(). The result
 // does not depend on how the input was split or on the host's byte order.
@@ -41,4 +41,4 @@ std::string to_hex(const std::array<std::uint8_t, 16>& digest);
 std::string md5_of_rows(const std::uint8_t* data, std::ptrdiff_t stride, std::size_t row_bytes,
                         std::size_t rows);
 
-}  // namespace mm::cli
+}  // namespace mm::analysis

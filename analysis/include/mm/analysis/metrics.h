@@ -1,4 +1,5 @@
-// Image quality metrics for judging the encoder: PSNR (optionally masked) and
+// Image quality metrics for judging decoded pictures (the encoder's rate
+// decisions, the tools' --psnr, tests and benchmarks): PSNR (optionally masked) and
 // SSIM between a decoded frame and its reference, plus an accumulator that
 // combines PSNR over a sequence the honest way (from the total squared error).
 // All functions throw std::invalid_argument, naming both sizes, when the two
@@ -11,7 +12,7 @@
 
 #include "mm/common/image.h"
 
-namespace mm::enc {
+namespace mm::analysis {
 
 // PSNR in dB with peak 255. `rgb` comes from `mse_rgb`, the MSE over all three
 // channels together (not the mean of the per-channel PSNRs). A zero error gives
@@ -55,4 +56,4 @@ struct PsnrAccumulator {
   double frame_psnr_sum_ = 0;
 };
 
-}  // namespace mm::enc
+}  // namespace mm::analysis

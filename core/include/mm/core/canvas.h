@@ -76,16 +76,6 @@ class Canvas {
     Layer& l = layers_[std::size_t(s)];
     return {l.rgb.data(), l.label.data(), l.covered.data(), std::size_t(width_)};
   }
-  // One pixel of layer `s`, kept only if nothing nearer is there already (a
-  // Z-buffer; used by the reference renderers, never by the decoder).
-  void put_nearest(int s, int x, int y, const std::uint8_t* rgb, std::uint16_t label) {
-    const std::size_t i = std::size_t(y) * std::size_t(width_) + std::size_t(x);
-    Layer& l = layers_[std::size_t(s)];
-    if (l.covered[i] && l.label[i] >= label) return;
-    std::memcpy(&l.rgb[i * 3], rgb, 3);
-    l.label[i] = label;
-    l.covered[i] = 1;
-  }
 
   // Merges the layers into `out` with per-source weights (1/256 each),
   // leaving the merged coverage and labels for the hole fill. Uncovered

@@ -33,6 +33,11 @@ struct PrioritisedBlock {
 // nearest block, so the labels mean the same for every source).
 void order_back_to_front(std::vector<PrioritisedBlock>& blocks);
 
+// order_back_to_front(), then the stream's drawing order (bs::drawn_before,
+// by those labels): the stream does not carry the order, decoders derive it
+// from the labels. `root_log2`: the face's max_block_log2.
+void sort_into_stream_order(std::vector<PrioritisedBlock>& blocks, int root_log2);
+
 // The encoder's check of the order against a Z-buffer in one in-between
 // camera: the pixels where drawing `blocks` in list order (nearest mode)
 // shows a different surface than a per-pixel depth test in `camera` would.

@@ -1,0 +1,193 @@
+#include "mmenc_options.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+
+namespace mm::cli {
+namespace {
+
+// The options as typed, before they become SequenceSettings.
+struct Raw {
+  std::string fps_text = "30", keyint_text = "auto", motion = "auto", quadtree = "threshold";
+  int quality = 80, speed = 6, max_block = 32, max_keyint = 64;
+  double psnr_target = 35.0, psnr_drop = 4.0, threshold = 1.0, quadratic_tolerance = 0.25;
+  double patch_lambda = 1.0, map_lambda = 1.0;
+  bool lossless = false, nearest = false, no_quadratic = false, patches = false, patch_any_tile = false;
+  bool alpha = false;
+};
+
+// The options are added in the order --help lists them.
+void add_placement_options(CLI::App& app, MmencOptions& o, Raw& r) {
+  app.add_option("input", o.input, "transforms.json of the sequence")->required();
+  app.add_option("-o,--output", o.output, "Output stream (.mmv)")->required();
+  app.add_option("--keyint", r.keyint_text,
+                 "Frames from one keyframe to the next; auto: a keyframe only where the in-betweens "
+                 "would fall below --psnr-target; rd: where a keyframe costs less per frame than a longer "
+                 "arc (bits plus error at the keyframe codec's exchange rate)")
+      ->capture_default_str();
+  app.add_option(
+         "--psnr-target", r.psnr_target,
+         "With --keyint auto: the worst in-between's PSNR to keep, dB, where interpolation can reach it")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--psnr-drop", r.psnr_drop,
+                 "With --keyint auto: where --psnr-target is out of reach, how far below the shortest arc's "
+                 "quality an arc may fall, dB")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--max-keyint", r.max_keyint, "With --keyint auto: the longest arc, frames")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+}
+
+void add_block_and_keyframe_options(CLI::App& app, MmencOptions& o, Raw& r) {
+  app.add_option("--threshold", r.threshold, "Quadtree threshold: largest offset spread in a block, px")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--max-block", r.max_block, "Largest block side (power of two, 1..256)")
+      ->capture_default_str();
+  app.add_flag("--lossless", r.lossless, "Lossless keyframes (MED prediction + zstd)");
+  app.add_option("--quality", r.quality, "Lossy keyframe quality, 0..100 (AV1 intra)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app.add_option("--bitrate", o.bitrate_kbps,
+                 "Size target, kbit/s at the frame rate: keyframes placed as for --psnr-target, then the "
+                 "highest --quality whose stream fits")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--speed", r.speed, "AV1 encoder speed (libaom cpu-used), 0..9")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 9));
+}
+
+// In --help order: trajectories, motion, sent pixels, then quadtree splitting and resampling.
+void add_motion_and_patch_options(CLI::App& app, Raw& r) {
+  app.add_option("--quadratic-tolerance", r.quadratic_tolerance,
+                 "Add a quadratic term where the linear trajectory misses by more than this, px")
+      ->capture_default_str();
+  app.add_flag("--no-quadratic", r.no_quadratic, "Linear trajectories only (the paper's model)");
+  app.add_option(
+         "--motion", r.motion,
+         "Block motion: trajectory (linear/quadratic in t, the paper), projective (exact reprojection "
+         "of each block, rotation removed), or auto (whichever is closer per arc)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "trajectory", "projective"}));
+  app.add_flag("--patches,!--no-patches", r.patches,
+               "Send pixels of in-betweens where the hole fill misses by more than they cost (off by "
+               "default: on the museum paths they cost more rate than they give PSNR, see the README)");
+  app.add_option(
+         "--patch-lambda", r.patch_lambda,
+         "Price of sent pixels relative to the keyframe codec's rate-distortion slope (higher: fewer)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--patch-any-tile", r.patch_any_tile,
+               "Let sent tiles correct any region interpolation gets wrong, not only holes");
+  app.add_option("--quadtree", r.quadtree,
+                 "Block splitting: threshold (split while a block's offsets spread more than --threshold) "
+                 "or rd (split where the error saved is worth the bits, at the keyframe codec's rate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"threshold", "rd"}));
+  app.add_option("--map-lambda", r.map_lambda,
+                 "With --quadtree rd: price of block bits (higher: fewer blocks)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--nearest", r.nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
+}
+
+void add_sequence_options(CLI::App& app, MmencOptions& o, Raw& r) {
+  app.add_option("--fps", r.fps_text, "Frame rate, N or N/D")->capture_default_str();
+  app.add_option("--stats", o.stats_path, "Write statistics (sizes by part, blocks) as JSON");
+  app.add_option("--lattice-step", o.lattice_step,
+                 "For a lattice of viewpoints (every frame has lattice_index): nodes every N positions, "
+                 "each cell of nodes two triangles")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 16));
+  app.add_flag("--no-lattice", o.no_lattice, "Encode a lattice's frames as one sequence instead");
+  app.add_option("--frames", o.frames_text,
+                 "Encode only frames A:B (inclusive) as a closed segment; join segments with mmcat");
+  app.add_flag("--alpha", r.alpha,
+               "A sprite (paper 4.4): the images' alpha channel says which pixels are the object (alpha 0: "
+               "not); the stream has alpha, carries only the object's pixels and fills no holes");
+  app.add_flag("-q,--quiet", o.quiet, "No progress bar or summary");
+}
+
+// --fps and --keyint into `s`. False, with the message printed, if either is malformed.
+bool parse_rates(const Raw& r, mm::enc::SequenceSettings& s) {
+  unsigned num = 0, den = 1;
+  if (std::sscanf(r.fps_text.c_str(), "%u/%u", &num, &den) < 1 || num == 0 || den == 0) {
+    std::fprintf(stderr, "mmenc: --fps '%s' is not N or N/D\n", r.fps_text.c_str());
+    return false;
+  }
+  s.fps_num = num;
+  s.fps_den = den;
+  if (r.keyint_text == "auto" || r.keyint_text == "rd") {
+    s.adaptive_keyframes = true;
+    s.rd_keyframes = r.keyint_text == "rd";
+    return true;
+  }
+  try {
+    std::size_t used = 0;
+    s.keyint = std::stoi(r.keyint_text, &used);
+    if (used != r.keyint_text.size() || s.keyint < 1) throw std::invalid_argument("keyint");
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "mmenc: --keyint '%s' is not a positive number, auto or rd\n",
+                 r.keyint_text.c_str());
+    return false;
+  }
+  return true;
+}
+
+void fill_settings(const Raw& r, mm::enc::SequenceSettings& settings) {
+  settings.psnr_target = r.psnr_target;
+  settings.psnr_drop = r.psnr_drop;
+  settings.max_keyint = r.max_keyint;
+  settings.arc.threshold_px = r.threshold;
+  settings.arc.allow_quadratic = !r.no_quadratic;
+  settings.arc.quadratic_tolerance_px = r.quadratic_tolerance;
+  settings.arc.motion_model = r.motion == "auto" ? -1 : r.motion == "projective" ? 1 : 0;
+  settings.arc.max_block_log2 = 0;
+  while ((1 << settings.arc.max_block_log2) < r.max_block) ++settings.arc.max_block_log2;
+  settings.keyframe.lossless = r.lossless;
+  settings.keyframe.quality = r.quality;
+  settings.keyframe.speed = r.speed;
+  settings.bilinear = !r.nearest;
+  settings.hole_patches = r.patches;
+  settings.rd_quadtree = r.quadtree == "rd";
+  settings.map_lambda = r.map_lambda;
+  settings.patch_lambda = r.patch_lambda;
+  settings.patch_any_tile = r.patch_any_tile;
+  settings.alpha = r.alpha;
+}
+
+}  // namespace
+
+std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& options) {
+  CLI::App app{
+      "mmenc: encode a rendered camera move (transforms.json + colour + depth) into a morph-map stream",
+      "mmenc"};
+  Raw r;
+  add_placement_options(app, options, r);
+  add_block_and_keyframe_options(app, options, r);
+  add_motion_and_patch_options(app, r);
+  add_sequence_options(app, options, r);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (r.max_block < 1 || r.max_block > 256 || (r.max_block & (r.max_block - 1))) {
+    std::fprintf(stderr, "mmenc: --max-block %d is not a power of two in 1..256\n", r.max_block);
+    return 2;
+  }
+  if (!parse_rates(r, options.settings)) return 2;
+  fill_settings(r, options.settings);
+  if (r.alpha && r.patches) {
+    std::fprintf(stderr,
+                 "mmenc: --alpha and --patches do not go together (a sprite's holes are transparent)\n");
+    return 2;
+  }
+  return std::nullopt;
+}
+
+}  // namespace mm::cli
