@@ -6,7 +6,7 @@
 #include <set>
 #include <utility>
 
-namespace rd {
+namespace mm::bench {
 namespace {
 
 // log(rate) = c0 + c1 u + c2 u^2 + c3 u^3 with u = (psnr - centre) / scale:
@@ -111,4 +111,4 @@ BdRate bd_rate(const std::vector<RatePoint>& reference, const std::vector<RatePo
   return out;
 }
 
-}  // namespace rd
+}  // namespace mm::bench

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace rd {
+namespace mm::bench {
 
 struct RatePoint {
   double rate = 0;  // any positive unit, the same for both curves (kbit/s here)
@@ -39,4 +39,4 @@ struct BdRate {
 // points failing that are ignored. Point order does not matter.
 BdRate bd_rate(const std::vector<RatePoint>& reference, const std::vector<RatePoint>& test);
 
-}  // namespace rd
+}  // namespace mm::bench

@@ -1,19 +1,11 @@
-#include "rd_report.h"
+// What mm_rd_bench prints and writes: a table per path, the BD-rate summary
+// and a CSV of everything, which plot.py draws.
+#include <cstdio>
 
-#include <cmath>
-#include <fstream>
-#include <stdexcept>
+#include "rd_bench.h"
 
-namespace rd {
+namespace mm::bench {
 namespace {
-
-// "%.*f" of v, or "-" when it was not measured (NaN).
-std::string fixed(double v, int decimals) {
-  if (std::isnan(v)) return "-";
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", decimals, v);
-  return text;
-}
 
 std::string bd_cell(const BdRate& bd) {
   if (!bd.ok()) return bd.failure;
@@ -22,82 +14,85 @@ std::string bd_cell(const BdRate& bd) {
   return text;
 }
 
-// CSV field: quoted when it holds a comma or a quote.
-std::string field(const std::string& s) {
-  if (s.find_first_of(",\"") == std::string::npos) return s;
-  std::string out = "\"";
-  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string csv_number(double v, int decimals) {
-  return std::isnan(v) ? "" : fixed(v, decimals);
-}
-
 }  // namespace
 
-void print_path_table(std::FILE* out, const PathResult& r) {
-  std::fprintf(
-      out,
-      "\n== %s: %dx%d (supersample %d), %d frames at %g fps; peers fed %s (that round trip alone, no coding: "
-      "%s dB)\n",
-      r.path.c_str(), r.width, r.height, r.supersample, r.frames, r.fps, r.pix_fmt.c_str(),
-      fixed(r.format_ceiling_psnr, 2).c_str());
-  std::fprintf(out, "%-5s %-9s %9s %8s %8s %9s %8s %7s  %s\n", "codec", "setting", "kbit/s", "bpp", "PSNR",
-               "ffmpeg", "mmdec", "enc s", "note");
-  for (const RdPoint& p : r.points)
-    std::fprintf(out, "%-5s %-9s %9s %8s %8s %9s %8s %7s  %s\n", p.codec.c_str(), p.setting.c_str(),
-                 fixed(p.kbps, 1).c_str(), fixed(p.bpp, 4).c_str(), fixed(p.psnr, 2).c_str(),
-                 fixed(p.psnr_ffmpeg, 2).c_str(), fixed(p.psnr_mmdec, 2).c_str(),
-                 fixed(p.encode_seconds, 1).c_str(), p.note.c_str());
-  std::fflush(out);
+std::vector<RatePoint> PathResult::curve(const std::string& codec) const {
+  std::vector<RatePoint> out;
+  for (const RdPoint& p : points)
+    if (p.codec == codec) out.push_back({p.kbps, p.psnr});
+  return out;
 }
 
-void print_bd_table(std::FILE* out, const std::vector<PathResult>& results,
-                    const std::vector<std::string>& peers) {
-  std::fprintf(
-      out,
+void print_path_table(const PathResult& r) {
+  const Scene& s = r.scene;
+  std::printf(
+      "\n== %s: %dx%d (supersample %d), %d frames at %g fps; peers fed %s (that round trip alone, no coding: "
+      "%s dB)\n",
+      s.path.c_str(), s.width, s.height, s.supersample, s.frames, s.fps, r.pix_fmt.c_str(),
+      fixed(r.format_ceiling_psnr, 2).c_str());
+  std::printf("%-5s %-9s %9s %8s %8s %9s %8s %7s  %s\n", "codec", "setting", "kbit/s", "bpp", "PSNR",
+              "ffmpeg", "mmdec", "enc s", "note");
+  for (const RdPoint& p : r.points)
+    std::printf("%-5s %-9s %9s %8s %8s %9s %8s %7s  %s\n", p.codec.c_str(), p.setting.c_str(),
+                fixed(p.kbps, 1).c_str(), fixed(p.bpp, 4).c_str(), fixed(p.psnr, 2).c_str(),
+                fixed(p.psnr_ffmpeg, 2).c_str(), fixed(p.psnr_mmdec, 2).c_str(),
+                fixed(p.encode_seconds, 1).c_str(), p.note.c_str());
+  std::fflush(stdout);
+}
+
+void print_bd_table(const std::vector<PathResult>& results, const std::vector<std::string>& peers) {
+  std::printf(
       "\n== BD-rate of ours against each peer (VCEG-M33, log-rate cubic in RGB PSNR; negative = ours "
       "needs less rate), [overlapping PSNR interval, dB]\n");
-  std::fprintf(out, "%-7s", "path");
-  for (const std::string& peer : peers) std::fprintf(out, " %-24s", peer.c_str());
-  std::fprintf(out, "\n");
+  std::printf("%-7s", "path");
+  for (const std::string& peer : peers) std::printf(" %-24s", peer.c_str());
+  std::printf("\n");
   for (const PathResult& r : results) {
-    std::fprintf(out, "%-7s", r.path.c_str());
+    std::printf("%-7s", r.scene.path.c_str());
     for (const std::string& peer : peers) {
       std::string cell = "-";
       for (const auto& [name, bd] : r.bd)
         if (name == peer) cell = bd_cell(bd);
-      std::fprintf(out, " %-24s", cell.c_str());
+      std::printf(" %-24s", cell.c_str());
     }
-    std::fprintf(out, "\n");
+    std::printf("\n");
   }
-  std::fflush(out);
+  std::fflush(stdout);
 }
 
-void write_csv(const std::filesystem::path& file, const std::vector<PathResult>& results) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  out << "record,path,width,height,supersample,frames,fps,pix_fmt,codec,setting,bytes,kbps,bpp,psnr_db,psnr_"
-         "ffmpeg_db,"
-         "psnr_mmdec_db,encode_s,note,bd_rate_pct,overlap_lo_db,overlap_hi_db,bd_failure\n";
+void write_rd_csv(const std::string& file, const std::vector<PathResult>& results) {
+  std::vector<std::vector<std::string>> rows = {
+      {"record",      "path",          "width",          "height",        "supersample", "frames",
+       "fps",         "pix_fmt",       "codec",          "setting",       "bytes",       "kbps",
+       "bpp",         "psnr_db",       "psnr_ffmpeg_db", "psnr_mmdec_db", "encode_s",    "note",
+       "bd_rate_pct", "overlap_lo_db", "overlap_hi_db",  "bd_failure"}};
   for (const PathResult& r : results) {
-    const std::string common = field(r.path) + "," + std::to_string(r.width) + "," +
-                               std::to_string(r.height) + "," + std::to_string(r.supersample) + "," +
-                               std::to_string(r.frames) + "," + fixed(r.fps, 3) + "," + r.pix_fmt + ",";
-    out << "ceiling," << common << r.pix_fmt << ",round trip,,,," << csv_number(r.format_ceiling_psnr, 4)
-        << ",,,,,,,,\n";
+    const Scene& s = r.scene;
+    const std::vector<std::string> common = {s.path,
+                                             std::to_string(s.width),
+                                             std::to_string(s.height),
+                                             std::to_string(s.supersample),
+                                             std::to_string(s.frames),
+                                             fixed(s.fps, 3),
+                                             r.pix_fmt};
+    auto add = [&](std::vector<std::string> fields) {
+      fields.insert(fields.begin() + 1, common.begin(), common.end());
+      fields.resize(rows[0].size());
+      rows.push_back(fields);
+    };
+    add({"ceiling", r.pix_fmt, "round trip", "", "", "", fixed(r.format_ceiling_psnr, 4, "")});
     for (const RdPoint& p : r.points)
-      out << "point," << common << field(p.codec) << "," << field(p.setting) << "," << p.bytes << ","
-          << csv_number(p.kbps, 3) << "," << csv_number(p.bpp, 6) << "," << csv_number(p.psnr, 4) << ","
-          << csv_number(p.psnr_ffmpeg, 4) << "," << csv_number(p.psnr_mmdec, 4) << ","
-          << csv_number(p.encode_seconds, 3) << "," << field(p.note) << ",,,,\n";
-    for (const auto& [peer, bd] : r.bd)
-      out << "bdrate," << common << "ours vs " << field(peer) << ",,,,,,,,,,"
-          << (bd.ok() ? fixed(bd.percent, 3) : "") << "," << (bd.ok() ? fixed(bd.psnr_lo, 4) : "") << ","
-          << (bd.ok() ? fixed(bd.psnr_hi, 4) : "") << "," << field(bd.failure) << "\n";
+      add({"point", p.codec, p.setting, std::to_string(p.bytes), fixed(p.kbps, 3, ""), fixed(p.bpp, 6, ""),
+           fixed(p.psnr, 4, ""), fixed(p.psnr_ffmpeg, 4, ""), fixed(p.psnr_mmdec, 4, ""),
+           fixed(p.encode_seconds, 3, ""), p.note});
+    for (const auto& [peer, bd] : r.bd) {
+      const double na = kNa;
+      add({"bdrate", "ours vs " + peer, "", "", "", "", "", "", "", "", "",
+           fixed(bd.ok() ? bd.percent : na, 3, ""), fixed(bd.ok() ? bd.psnr_lo : na, 4, ""),
+           fixed(bd.ok() ? bd.psnr_hi : na, 4, ""), bd.failure});
+    }
   }
-  if (!out) throw std::runtime_error(file.string() + ": write failed");
+  write_csv(file, rows);
 }
 
-}  // namespace rd
+}  // namespace mm::bench
