@@ -1,4 +1,4 @@
-// mmbench: in-between decode time against error (issue 8). For each size and
+// mmbench: in-between decode time against error. For each size and
 // mmscene path it renders one arc in memory, encodes it at each quadtree
 // threshold and times the decoder's synthesis of every in-between in both
 // resampling modes on one and two threads; beside it, in the same run, a floor

@@ -1,6 +1,6 @@
 // What mmbench prints and writes: the table of measurements, the paths
-// combined, the Pareto front of time against PSNR per size, the goals of
-// issue 8 with their figures, the decoder stages, and the CSV.
+// combined, the Pareto front of time against PSNR per size, the decoder goals
+// (speed against the floor, quality against the peers) with their figures, the decoder stages, and the CSV.
 #include <cmath>
 #include <cstdio>
 #include <utility>
