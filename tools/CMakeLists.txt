@@ -19,10 +19,11 @@ add_executable(mmscene mmscene.cpp)
 target_link_libraries(mmscene PRIVATE mm_scene_writer CLI11::CLI11)
 mm_project_warnings(mmscene)
 
+# On the public C API only (motion blur, downsampling, Y4M output).
 add_library(mm_cli_common STATIC common/downsample.cpp common/motion_blur.cpp
   common/y4m_writer.cpp)
 target_include_directories(mm_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder mm_bitstream)
+target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder)
 mm_project_warnings(mm_cli_common)
 
 add_executable(mmenc mmenc.cpp mmenc_options.cpp)
