@@ -13,23 +13,15 @@
 #include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/stream.h"
 #include "mmdec/mmdec.h"
+#include "test_files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 const fs::path kDir = MM_CONFORMANCE_DIR;
 
-std::vector<std::uint8_t> read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using mm::testing::read_bytes;
+using mm::testing::read_text;
 
 // MD5 lines as mmdec --md5 prints them, or the first error.
 std::string decode_md5s(const std::vector<std::uint8_t>& bytes, int threads, std::string& error) {

@@ -6,14 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include "mm/bitstream/fixed_point.h"
 #include "mm/bitstream/stream.h"
 #include "mmdec/mmdec.h"
+#include "test_files.h"
 
 namespace {
 
@@ -21,8 +20,7 @@ namespace fs = std::filesystem;
 const fs::path kStreams = fs::path(MM_CONFORMANCE_DIR) / "streams";
 
 std::vector<std::uint8_t> read_stream(const std::string& name) {
-  std::ifstream in(kStreams / (name + ".mmv"), std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
+  return mm::testing::read_bytes(kStreams / (name + ".mmv"));
 }
 
 struct Opened {

@@ -21,6 +21,7 @@
 #include "mm/analysis/md5.h"
 #include "mm/analysis/stream_md5.h"
 #include "streaming_feed.h"
+#include "test_files.h"
 
 namespace {
 
@@ -29,16 +30,11 @@ using mm::testing::Bytes;
 using mm::testing::Call;
 const fs::path kDir = MM_CONFORMANCE_DIR;
 
-Bytes read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using mm::testing::read_bytes;
 
+// The file without its final newlines.
 std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string s = ss.str();
+  std::string s = mm::testing::read_text(p);
   while (!s.empty() && s.back() == '\n') s.pop_back();
   return s;
 }

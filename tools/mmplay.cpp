@@ -299,185 +299,234 @@ std::optional<std::pair<std::uint32_t, double>> parse_view(const std::string& te
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "mmplay: play a morph-map stream; drag the mouse sideways to move the viewpoint between keyframes\n"
-      "keys: space pause/play, left/right step, home/end, q quit",
-      "mmplay"};
+struct PlayOptions {
   std::string input, view_text, screenshot_path;
   bool loop = false, autoexit = false, start_paused = false;
   std::optional<double> fps;
   std::optional<std::uint32_t> start, frame;
   int scale = 1;
-  app.add_option("input", input, "Stream (.mmv)")->required();
-  app.add_flag("--loop", loop, "Start again after the last frame");
-  app.add_flag("--autoexit", autoexit, "Quit after the last frame (without --loop)");
-  app.add_option("--fps", fps, "Frame rate instead of the stream's")->check(CLI::PositiveNumber);
-  app.add_option("--start", start, "Start playing at this frame");
-  app.add_option("--frame", frame, "Show this frame, paused");
-  app.add_option("--view", view_text, "Show the view of face FACE at T in [0, 1] (FACE:T), paused");
-  app.add_flag("--paused", start_paused, "Start paused");
-  app.add_option("--scale", scale, "Show each pixel as N x N pixels")
+};
+
+// -1 when the options are good, else the exit status (--help: 0).
+int parse_options(int argc, char** argv, PlayOptions& o) {
+  CLI::App app{
+      "mmplay: play a morph-map stream; drag the mouse sideways to move the viewpoint between keyframes\n"
+      "keys: space pause/play, left/right step, home/end, q quit",
+      "mmplay"};
+  app.add_option("input", o.input, "Stream (.mmv)")->required();
+  app.add_flag("--loop", o.loop, "Start again after the last frame");
+  app.add_flag("--autoexit", o.autoexit, "Quit after the last frame (without --loop)");
+  app.add_option("--fps", o.fps, "Frame rate instead of the stream's")->check(CLI::PositiveNumber);
+  app.add_option("--start", o.start, "Start playing at this frame");
+  app.add_option("--frame", o.frame, "Show this frame, paused");
+  app.add_option("--view", o.view_text, "Show the view of face FACE at T in [0, 1] (FACE:T), paused");
+  app.add_flag("--paused", o.start_paused, "Start paused");
+  app.add_option("--scale", o.scale, "Show each pixel as N x N pixels")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
   app.add_option(
-      "--screenshot", screenshot_path,
+      "--screenshot", o.screenshot_path,
       "Write the window's contents once the first picture is shown (PPM, or BMP for *.bmp) and quit");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return -1;
+}
 
-  // Everything that can be wrong with the stream or the options is reported
-  // before a window opens.
-  Stream stream;
+// Everything that can be wrong with the stream or the options, reported
+// before a window opens: -1 when all is well, else the exit status. A --view
+// is decoded once here, so that a bad one fails now.
+int check_start(const PlayOptions& o, Stream& stream, std::optional<View>& fixed_view) {
   std::string error;
-  if (!stream.open(input, error)) {
-    std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
+  if (!stream.open(o.input, error)) {
+    std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
     return 1;
   }
-  const MmdecStreamInfo& info = stream.info();
-  for (const auto& [name, value] : {std::pair{"--start", start}, std::pair{"--frame", frame}})
+  for (const auto& [name, value] : {std::pair{"--start", o.start}, std::pair{"--frame", o.frame}})
     if (value && *value > stream.last_frame()) {
-      std::fprintf(stderr, "mmplay: %s %u is past the last frame of %s (%u)\n", name, *value, input.c_str(),
+      std::fprintf(stderr, "mmplay: %s %u is past the last frame of %s (%u)\n", name, *value, o.input.c_str(),
                    stream.last_frame());
       return 2;
     }
-  // --view: shown until the first key or drag. (Not a std::optional: GCC 12
-  // warns that its View may be used uninitialised.)
-  bool fixed = false;
-  View fixed_view;
-  if (!view_text.empty()) {
-    const auto parsed = parse_view(view_text);
-    if (!parsed) {
-      std::fprintf(stderr, "mmplay: --view '%s' is not FACE:T with T in [0, 1]\n", view_text.c_str());
-      return 2;
-    }
-    fixed = true;
-    fixed_view = View{true, 0, parsed->first, std::uint32_t(std::lround(parsed->second * kTOne))};
-    MmdecPicture pic;
-    if (!stream.decode(fixed_view, pic, error)) {
-      std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
-      return 1;
-    }
-    mmdec_picture_unref(&pic);
+  if (o.view_text.empty()) return -1;
+  const auto parsed = parse_view(o.view_text);
+  if (!parsed) {
+    std::fprintf(stderr, "mmplay: --view '%s' is not FACE:T with T in [0, 1]\n", o.view_text.c_str());
+    return 2;
   }
-  const double rate = fps ? *fps
-                      : info.frame_rate_num && info.frame_rate_den
-                          ? double(info.frame_rate_num) / info.frame_rate_den
-                          : 30.0;
-
-  SDL_SetMainReady();
-  Player player(stream, input.substr(input.find_last_of('/') + 1), scale);
-  if (!player.open_window(error)) {
-    std::fprintf(stderr, "mmplay: cannot open a window: %s\n", error.c_str());
+  const View v{true, 0, parsed->first, std::uint32_t(std::lround(parsed->second * kTOne))};
+  MmdecPicture pic;
+  if (!stream.decode(v, pic, error)) {
+    std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
     return 1;
   }
+  mmdec_picture_unref(&pic);
+  fixed_view = v;
+  return -1;
+}
 
-  double pos = frame ? *frame : start ? *start : 0;
-  bool paused = frame || fixed || start_paused;
-  bool dragging = false;
-  int drag_x0 = 0;
-  double drag_p0 = 0;
-  const double period = 1.0 / rate;
-  const double ticks_per_second = double(SDL_GetPerformanceFrequency());
-  auto now = [&] { return double(SDL_GetPerformanceCounter()) / ticks_per_second; };
-  double next_frame = now() + period;
-  const std::uint32_t last = stream.last_frame();
-  int status = 0;
+// Where playback is along the path and how the user moves it: keys step and
+// pause, a drag moves the viewpoint continuously (the window's width spans
+// the whole path), time advances one coded frame per period.
+class Playback {
+ public:
+  Playback(const PlayOptions& o, const Stream& stream, std::optional<View> fixed_view)
+      : options_(o),
+        last_(stream.last_frame()),
+        fixed_(fixed_view.has_value()),
+        fixed_view_(fixed_view.value_or(View{})),
+        pos_(o.frame   ? *o.frame
+             : o.start ? *o.start
+                       : 0),
+        paused_(o.frame || fixed_ || o.start_paused),
+        period_(1.0 / frame_rate(o, stream.info())),
+        next_frame_(now() + period_) {}
 
-  for (bool running = true; running;) {
-    const View v = fixed ? fixed_view : stream.view_at(pos);
-    if (!player.show(v, paused ? "paused" : "", error)) {
-      std::fprintf(stderr, "mmplay: %s: %s\n", input.c_str(), error.c_str());
-      status = 1;
-      break;
-    }
-    if (!screenshot_path.empty()) {
-      if (!player.screenshot(screenshot_path, error)) {
-        std::fprintf(stderr, "mmplay: %s\n", error.c_str());
-        status = 1;
-      }
-      break;
-    }
+  View view(const Stream& stream) const { return fixed_ ? fixed_view_ : stream.view_at(pos_); }
+  bool paused() const { return paused_; }
+  bool running() const { return running_; }
 
-    // Polls rather than waiting in SDL_WaitEventTimeout(): on X11, SDL 2.26
-    // wakes a waiting loop with an event sent to the window over a second
-    // connection, and on quitting one reached the server after the window
-    // was destroyed (a fatal BadWindow, seen under Xvfb).
+  // Polls rather than waiting in SDL_WaitEventTimeout(): on X11, SDL 2.26
+  // wakes a waiting loop with an event sent to the window over a second
+  // connection, and on quitting one reached the server after the window
+  // was destroyed (a fatal BadWindow, seen under Xvfb).
+  void wait_for_events() const {
     int sleep_ms = 10;
-    if (!paused) sleep_ms = std::clamp(int(std::ceil((next_frame - now()) * 1000.0)), 0, 10);
+    if (!paused_) sleep_ms = std::clamp(int(std::ceil((next_frame_ - now()) * 1000.0)), 0, 10);
     if (!SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) {
       SDL_PumpEvents();
       if (!SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) SDL_Delay(Uint32(sleep_ms));
     }
-    SDL_Event e;
-    while (SDL_PollEvent(&e)) {
-      switch (e.type) {
-        case SDL_QUIT: running = false; break;
-        case SDL_WINDOWEVENT:
-          if (e.window.event == SDL_WINDOWEVENT_EXPOSED) player.refresh();
-          break;
-        case SDL_KEYDOWN: {
-          const SDL_Keycode key = e.key.keysym.sym;
-          if (key == SDLK_q || key == SDLK_ESCAPE) {
-            running = false;
-          } else if (key == SDLK_SPACE) {
-            paused = !paused;
-            if (!paused) {
-              if (!fixed && pos >= last) pos = 0;  // play again from the start
-              pos = std::floor(pos);
-              next_frame = now() + period;
-            }
-            fixed = false;
-          } else if (key == SDLK_RIGHT || key == SDLK_LEFT || key == SDLK_HOME || key == SDLK_END) {
-            paused = true;
-            if (!fixed) {
-              if (key == SDLK_RIGHT) pos = std::min(double(last), std::floor(pos) + 1);
-              if (key == SDLK_LEFT) pos = std::max(0.0, std::ceil(pos) - 1);
-            }
-            if (key == SDLK_HOME) pos = 0;
-            if (key == SDLK_END) pos = last;
-            fixed = false;
-          }
-          break;
-        }
-        case SDL_MOUSEBUTTONDOWN:
-          if (e.button.button == SDL_BUTTON_LEFT) {
-            dragging = true;
-            drag_x0 = e.button.x;
-            drag_p0 = pos;
-            paused = true;
-            fixed = false;
-          }
-          break;
-        case SDL_MOUSEMOTION:
-          // The window's width spans the whole path.
-          if (dragging)
-            pos = std::clamp(drag_p0 + double(e.motion.x - drag_x0) * last / player.window_width(), 0.0,
-                             double(last));
-          break;
-        case SDL_MOUSEBUTTONUP:
-          if (e.button.button == SDL_BUTTON_LEFT) dragging = false;
-          break;
-        default: break;
-      }
-    }
+  }
 
-    if (running && !paused && now() >= next_frame) {
-      if (pos >= last) {
-        if (loop) {
-          pos = 0;
-        } else if (autoexit) {
-          running = false;
-        } else {
-          paused = true;
+  void handle(const SDL_Event& e, Player& player) {
+    switch (e.type) {
+      case SDL_QUIT: running_ = false; break;
+      case SDL_WINDOWEVENT:
+        if (e.window.event == SDL_WINDOWEVENT_EXPOSED) player.refresh();
+        break;
+      case SDL_KEYDOWN: key(e.key.keysym.sym); break;
+      case SDL_MOUSEBUTTONDOWN:
+        if (e.button.button == SDL_BUTTON_LEFT) {
+          dragging_ = true;
+          drag_x0_ = e.button.x;
+          drag_p0_ = pos_;
+          paused_ = true;
+          fixed_ = false;
         }
-      } else {
-        pos = std::floor(pos) + 1;
-      }
-      next_frame += period;
-      if (next_frame < now()) next_frame = now() + period;  // late: no burst to catch up
+        break;
+      case SDL_MOUSEMOTION:
+        if (dragging_)
+          pos_ = std::clamp(drag_p0_ + double(e.motion.x - drag_x0_) * last_ / player.window_width(), 0.0,
+                            double(last_));
+        break;
+      case SDL_MOUSEBUTTONUP:
+        if (e.button.button == SDL_BUTTON_LEFT) dragging_ = false;
+        break;
+      default: break;
     }
   }
-  return status;
+
+  // The next coded frame once its time has come; at the end: loop, quit or
+  // pause.
+  void advance() {
+    if (!running_ || paused_ || now() < next_frame_) return;
+    if (pos_ >= last_) {
+      if (options_.loop)
+        pos_ = 0;
+      else if (options_.autoexit)
+        running_ = false;
+      else
+        paused_ = true;
+    } else {
+      pos_ = std::floor(pos_) + 1;
+    }
+    next_frame_ += period_;
+    if (next_frame_ < now()) next_frame_ = now() + period_;  // late: no burst to catch up
+  }
+
+ private:
+  static double now() { return double(SDL_GetPerformanceCounter()) / double(SDL_GetPerformanceFrequency()); }
+  static double frame_rate(const PlayOptions& o, const MmdecStreamInfo& info) {
+    if (o.fps) return *o.fps;
+    return info.frame_rate_num && info.frame_rate_den ? double(info.frame_rate_num) / info.frame_rate_den
+                                                      : 30.0;
+  }
+
+  void key(SDL_Keycode k) {
+    if (k == SDLK_q || k == SDLK_ESCAPE) {
+      running_ = false;
+    } else if (k == SDLK_SPACE) {
+      paused_ = !paused_;
+      if (!paused_) {
+        if (!fixed_ && pos_ >= last_) pos_ = 0;  // play again from the start
+        pos_ = std::floor(pos_);
+        next_frame_ = now() + period_;
+      }
+      fixed_ = false;
+    } else if (k == SDLK_RIGHT || k == SDLK_LEFT || k == SDLK_HOME || k == SDLK_END) {
+      paused_ = true;
+      if (!fixed_) {
+        if (k == SDLK_RIGHT) pos_ = std::min(double(last_), std::floor(pos_) + 1);
+        if (k == SDLK_LEFT) pos_ = std::max(0.0, std::ceil(pos_) - 1);
+      }
+      if (k == SDLK_HOME) pos_ = 0;
+      if (k == SDLK_END) pos_ = last_;
+      fixed_ = false;
+    }
+  }
+
+  const PlayOptions& options_;
+  const std::uint32_t last_;
+  bool fixed_;  // a --view, shown until the first key or drag
+  View fixed_view_;
+  double pos_;
+  bool paused_, running_ = true, dragging_ = false;
+  int drag_x0_ = 0;
+  double drag_p0_ = 0;
+  const double period_;
+  double next_frame_;
+};
+
+// Shows, handles the events and advances until quit: the exit status.
+int play(const PlayOptions& o, Stream& stream, Player& player, Playback& playback) {
+  std::string error;
+  while (playback.running()) {
+    if (!player.show(playback.view(stream), playback.paused() ? "paused" : "", error)) {
+      std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
+      return 1;
+    }
+    if (!o.screenshot_path.empty()) {
+      if (player.screenshot(o.screenshot_path, error)) return 0;
+      std::fprintf(stderr, "mmplay: %s\n", error.c_str());
+      return 1;
+    }
+    playback.wait_for_events();
+    SDL_Event e;
+    while (SDL_PollEvent(&e)) playback.handle(e, player);
+    playback.advance();
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  PlayOptions o;
+  if (const int status = parse_options(argc, argv, o); status >= 0) return status;
+  Stream stream;
+  std::optional<View> fixed_view;
+  if (const int status = check_start(o, stream, fixed_view); status >= 0) return status;
+
+  SDL_SetMainReady();
+  Player player(stream, o.input.substr(o.input.find_last_of('/') + 1), o.scale);
+  std::string error;
+  if (!player.open_window(error)) {
+    std::fprintf(stderr, "mmplay: cannot open a window: %s\n", error.c_str());
+    return 1;
+  }
+  Playback playback(o, stream, fixed_view);
+  return play(o, stream, player, playback);
 }
