@@ -28,6 +28,81 @@ bool same_format(const SequenceHeader& a, const SequenceHeader& b) {
              std::uint64_t(b.frame_rate_num) * a.frame_rate_den;
 }
 
+// Scans segment `s` and parses every record whose bytes will be copied, so
+// that the joined stream is no less valid than its segments (keyframe
+// payloads are left to the decoder, as in any stream).
+bool check_segment(std::span<const std::uint8_t> segment, StreamMap& map, std::string& error) {
+  if (!scan_stream(segment.data(), segment.size(), map, error)) return false;
+  const SequenceHeader& h = map.header;
+  for (const ChunkRef& c : map.nodes) {
+    Node node;
+    if (!read_node(c, node, error, h.alpha)) return false;
+  }
+  for (const ChunkRef& c : map.faces) {
+    Face face;
+    if (!read_face(c, h, h.node_count, face, error)) return false;
+  }
+  for (const ChunkRef& c : map.patches) {
+    HolePatch patch;
+    if (c.payload && !read_patch(c, h, patch, error)) return false;
+  }
+  return true;
+}
+
+// Where a segment's ids start in the joined stream.
+struct IdBase {
+  std::uint32_t frame = 0, node = 0, face = 0;
+};
+
+// The NODE or FACE payload with its ids moved by `base`.
+std::vector<std::uint8_t> renumbered_record(const char* type, const std::uint8_t* payload, std::uint32_t size,
+                                            const IdBase& base) {
+  std::vector<std::uint8_t> p(payload, payload + size);
+  const bool is_node = type[0] == 'N';
+  put_u32(p, 0, get_u32(p.data()) + (is_node ? base.node : base.face));
+  if (is_node) {
+    put_u32(p, 4, get_u32(p.data() + 4) + base.frame);  // the informative frame_index
+  } else {
+    const std::uint8_t source_count = p[4];
+    for (std::size_t k = 0; k < source_count; ++k)
+      put_u32(p, 5 + 4 * k, get_u32(p.data() + 5 + 4 * k) + base.node);
+  }
+  return p;
+}
+
+// Copies a checked segment's records into `writer`, ids moved by `base`.
+// scan_stream has checked the framing, so the walk needs no checks; the
+// records go out in the segment's own order, which already puts each after
+// the records it references. Every face frame's t and params stay valid:
+// they refer to the face's own nodes, which keep their order.
+void append_segment(std::span<const std::uint8_t> segment, const StreamMap& map, const IdBase& base,
+                    StreamWriter& writer) {
+  const std::uint8_t* data = segment.data();
+  for (std::size_t pos = kFileHeaderSize; pos < segment.size();) {
+    ByteReader r(data + pos, segment.size() - pos);
+    const std::uint32_t size = r.u32();
+    char type[4];
+    std::memcpy(type, r.take(4), 4);
+    const std::uint8_t* payload = r.take(size);
+    pos += std::size_t(size) + 12;
+    if (std::memcmp(type, "NODE", 4) == 0 || std::memcmp(type, "FACE", 4) == 0) {
+      const std::vector<std::uint8_t> p = renumbered_record(type, payload, size, base);
+      writer.record(type, get_u32(p.data()), p);
+    } else if (std::memcmp(type, "PTCH", 4) == 0) {
+      std::vector<std::uint8_t> p(payload, payload + size);
+      const std::uint32_t frame = get_u32(p.data()) + base.frame;
+      put_u32(p, 0, frame);
+      writer.record(type, frame, p);
+      writer.raise_version_minor(data[9]);
+    } else if (std::memcmp(type, "FRAM", 4) == 0) {
+      FrameRecord f = map.frames[get_u32(payload)];
+      f.frame_index += base.frame;
+      f.ref_id += f.type == FrameType::node ? base.node : base.face;
+      writer.frame(f);
+    }
+  }
+}
+
 }  // namespace
 
 bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segments,
@@ -35,30 +110,11 @@ bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segme
   failed_segment = kNoSegment;
   if (segments.empty()) return error = "nothing to concatenate", false;
   std::vector<StreamMap> maps(segments.size());
-  SequenceHeader joined;
   std::uint64_t frames = 0, nodes = 0, faces = 0;
   for (std::size_t s = 0; s < segments.size(); ++s) {
-    std::string why;
-    if (!scan_stream(segments[s].data(), segments[s].size(), maps[s], why))
-      return failed_segment = s, error = why, false;
+    if (!check_segment(segments[s], maps[s], error)) return failed_segment = s, false;
     const SequenceHeader& h = maps[s].header;
-    // The records whose bytes are copied must parse, so that the joined
-    // stream is no less valid than its segments (keyframe payloads are left
-    // to the decoder, as in any stream).
-    for (const ChunkRef& c : maps[s].nodes) {
-      Node node;
-      if (!read_node(c, node, why, h.alpha)) return failed_segment = s, error = why, false;
-    }
-    for (const ChunkRef& c : maps[s].faces) {
-      Face face;
-      if (!read_face(c, h, h.node_count, face, why)) return failed_segment = s, error = why, false;
-    }
-    for (const ChunkRef& c : maps[s].patches) {
-      HolePatch patch;
-      if (c.payload && !read_patch(c, h, patch, why)) return failed_segment = s, error = why, false;
-    }
-    if (s == 0) joined = h;
-    if (!same_format(joined, h))
+    if (!same_format(maps[0].header, h))
       return failed_segment = s,
              error =
                  "differs from the first segment in frame size, pixel format, colour description or "
@@ -72,56 +128,17 @@ bool concatenate_streams(const std::vector<std::span<const std::uint8_t>>& segme
     return error = "the joined stream would exceed the format's limits (" + std::to_string(frames) +
                    " frames, " + std::to_string(nodes) + " nodes, " + std::to_string(faces) + " faces)",
            false;
-  // Every face frame's t and params stay valid: they refer to the face's own
-  // nodes, which keep their order.
+  SequenceHeader joined = maps[0].header;
   joined.frame_count = std::uint32_t(frames);
   joined.node_count = std::uint32_t(nodes);
   joined.face_count = std::uint32_t(faces);
   StreamWriter writer(joined);
-
-  std::uint32_t frame_base = 0, node_base = 0, face_base = 0;
+  IdBase base;
   for (std::size_t s = 0; s < segments.size(); ++s) {
-    const std::uint8_t* data = segments[s].data();
-    const StreamMap& map = maps[s];
-    // scan_stream has checked the framing, so the walk needs no checks; the
-    // records go out in the segment's own order, which already puts each
-    // after the records it references.
-    for (std::size_t pos = kFileHeaderSize; pos < segments[s].size();) {
-      ByteReader r(data + pos, segments[s].size() - pos);
-      const std::uint32_t size = r.u32();
-      char type[4];
-      std::memcpy(type, r.take(4), 4);
-      const std::uint8_t* payload = r.take(size);
-      pos += std::size_t(size) + 12;
-      if (std::memcmp(type, "NODE", 4) == 0 || std::memcmp(type, "FACE", 4) == 0) {
-        std::vector<std::uint8_t> p(payload, payload + size);
-        const bool is_node = type[0] == 'N';
-        const std::uint32_t id = get_u32(p.data()) + (is_node ? node_base : face_base);
-        put_u32(p, 0, id);
-        if (is_node) {
-          put_u32(p, 4, get_u32(p.data() + 4) + frame_base);  // the informative frame_index
-        } else {
-          const std::uint8_t source_count = p[4];
-          for (std::size_t k = 0; k < source_count; ++k)
-            put_u32(p, 5 + 4 * k, get_u32(p.data() + 5 + 4 * k) + node_base);
-        }
-        writer.record(type, id, p);
-      } else if (std::memcmp(type, "PTCH", 4) == 0) {
-        std::vector<std::uint8_t> p(payload, payload + size);
-        const std::uint32_t frame = get_u32(p.data()) + frame_base;
-        put_u32(p, 0, frame);
-        writer.record(type, frame, p);
-        writer.raise_version_minor(data[9]);
-      } else if (std::memcmp(type, "FRAM", 4) == 0) {
-        FrameRecord f = map.frames[get_u32(payload)];
-        f.frame_index += frame_base;
-        f.ref_id += f.type == FrameType::node ? node_base : face_base;
-        writer.frame(f);
-      }
-    }
-    frame_base += map.header.frame_count;
-    node_base += map.header.node_count;
-    face_base += map.header.face_count;
+    append_segment(segments[s], maps[s], base, writer);
+    base.frame += maps[s].header.frame_count;
+    base.node += maps[s].header.node_count;
+    base.face += maps[s].header.face_count;
   }
   out = writer.finish();
   return true;
