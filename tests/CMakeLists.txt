@@ -128,6 +128,12 @@ if(MM_BUILD_TOOLS)
   add_test(NAME y4m_interop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
     ${CMAKE_CURRENT_BINARY_DIR}/interop_work ${PROJECT_SOURCE_DIR})
   set_tests_properties(y4m_interop PROPERTIES LABELS "cli;interop" TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+  # The README's one-line conversions to MP4 (H.264) and MKV (FFV1), run as
+  # written there.
+  add_test(NAME ffmpeg_mp4_mkv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ffmpeg_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+    ${CMAKE_CURRENT_BINARY_DIR}/ffmpeg_work ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ffmpeg_mp4_mkv PROPERTIES LABELS "cli;ffmpeg" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
 # The streaming C API (mmdec_open_stream, mmdec_send_data, mmdec_get_picture):
