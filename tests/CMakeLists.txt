@@ -143,3 +143,9 @@ mm_add_test(streaming_limits_test SOURCES streaming_limits_test.cpp
   LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 mm_add_test(streaming_conformance_test SOURCES streaming_conformance_test.cpp LIBS mm_decoder mm_analysis_stream)
 target_compile_definitions(streaming_conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
+
+# The Python module (python/morphmap: ctypes over libmmdec) under Debian's
+# python3; skipped (77) when it lacks numpy or pytest (scripts/install-deps).
+add_test(NAME python_module COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tests/run.py)
+set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 120 SKIP_RETURN_CODE 77
+  ENVIRONMENT "MORPHMAP_LIBMMDEC=$<TARGET_FILE:mmdec_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MORPHMAP_CONFORMANCE_DIR=${PROJECT_SOURCE_DIR}/conformance;MORPHMAP_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
