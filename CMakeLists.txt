@@ -56,6 +56,7 @@ add_subdirectory(bench)
 if(MM_BUILD_TOOLS)
   add_subdirectory(conformance)
   add_subdirectory(examples)
+  add_subdirectory(gstreamer)
 endif()
 
 if(MM_BUILD_TESTS)
