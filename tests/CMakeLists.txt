@@ -36,7 +36,7 @@ mm_add_test(simd_kernels_test SOURCES simd_kernels_test.cpp LIBS mm_core)
 add_test(NAME simd_kernels_scalar_override COMMAND simd_kernels_test --gtest_filter=SimdKernels.ScalarOverride*)
 set_tests_properties(simd_kernels_scalar_override PROPERTIES LABELS unit ENVIRONMENT MMDEC_CPU=scalar)
 mm_add_test(lattice_test SOURCES lattice_test.cpp LIBS mm_encoder mm_decoder mm_scene)
-mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
+mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_analysis_stream mm_bitstream mm_scene)
 mm_add_test(sprite_test SOURCES sprite_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh

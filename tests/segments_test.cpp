@@ -5,6 +5,7 @@
 
 #include <span>
 
+#include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/concatenate.h"
 #include "mm/bitstream/stream.h"
 #include "mm/encoder/sequence_encoder.h"
@@ -16,27 +17,14 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 std::vector<Bytes> decode_all(const Bytes& stream) {
-  MmdecContext* ctx = nullptr;
   MmdecSettings settings;
   mmdec_default_settings(&settings);
   std::vector<Bytes> frames;
-  if (mmdec_open(&ctx, stream.data(), stream.size(), &settings) < 0) {
-    ADD_FAILURE() << mmdec_last_error(ctx);
-    mmdec_close(&ctx);
-    return frames;
-  }
-  MmdecStreamInfo info;
-  mmdec_get_info(ctx, &info);
-  for (std::uint32_t i = 0; i < info.frame_count; ++i) {
-    MmdecPicture p;
-    if (mmdec_decode_frame(ctx, i, &p) < 0) {
-      ADD_FAILURE() << "frame " << i << ": " << mmdec_last_error(ctx);
-      break;
-    }
-    frames.emplace_back(p.data, p.data + std::size_t(p.height) * p.stride);
-    mmdec_picture_unref(&p);
-  }
-  mmdec_close(&ctx);
+  const std::string error = mm::analysis::for_each_frame(
+      stream.data(), stream.size(), settings, [&](std::uint32_t, const MmdecPicture& p) {
+        frames.emplace_back(p.data, p.data + std::size_t(p.height) * p.stride);
+      });
+  if (!error.empty()) ADD_FAILURE() << error;
   return frames;
 }
 

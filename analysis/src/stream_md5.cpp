@@ -13,18 +13,14 @@ std::string md5_line(const std::string& md5, std::uint32_t frame) {
   return md5 + "  " + std::to_string(frame) + "\n";
 }
 
-std::string stream_md5_lines(const std::uint8_t* data, std::size_t size, int threads, std::string& error) {
-  MmdecSettings settings;
-  mmdec_default_settings(&settings);
-  settings.n_threads = threads;
-  settings.output_alpha = 1;
+std::string for_each_frame(const std::uint8_t* data, std::size_t size, const MmdecSettings& settings,
+                           const std::function<void(std::uint32_t index, const MmdecPicture&)>& frame) {
   MmdecContext* ctx = nullptr;
-  std::string lines;
-  error.clear();
+  std::string error;
   if (const int r = mmdec_open(&ctx, data, size, &settings); r < 0) {
     error = ctx ? mmdec_last_error(ctx) : mmdec_error_string(r);
     mmdec_close(&ctx);
-    return lines;
+    return error;
   }
   MmdecStreamInfo info;
   mmdec_get_info(ctx, &info);
@@ -34,10 +30,22 @@ std::string stream_md5_lines(const std::uint8_t* data, std::size_t size, int thr
       error = mmdec_last_error(ctx);
       break;
     }
-    lines += md5_line(picture_md5(p), i);
+    frame(i, p);
     mmdec_picture_unref(&p);
   }
   mmdec_close(&ctx);
+  return error;
+}
+
+std::string stream_md5_lines(const std::uint8_t* data, std::size_t size, int threads, std::string& error) {
+  MmdecSettings settings;
+  mmdec_default_settings(&settings);
+  settings.n_threads = threads;
+  settings.output_alpha = 1;
+  std::string lines;
+  error = for_each_frame(data, size, settings, [&](std::uint32_t i, const MmdecPicture& p) {
+    lines += md5_line(picture_md5(p), i);
+  });
   return lines;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "mmdec/mmdec.h"
@@ -18,6 +19,13 @@ std::string picture_md5(const MmdecPicture& p);
 
 // One line of an MD5 file: "<md5>  <frame>\n".
 std::string md5_line(const std::string& md5, std::uint32_t frame);
+
+// Opens the stream data[0, size) with `settings` and hands every frame, in
+// order, to `frame` (the picture is valid during the call). On the first
+// error it stops and returns the decoder's message (mmdec_last_error, or the
+// error's name when no context opened); empty when every frame decoded.
+std::string for_each_frame(const std::uint8_t* data, std::size_t size, const MmdecSettings& settings,
+                           const std::function<void(std::uint32_t index, const MmdecPicture&)>& frame);
 
 // Decodes every frame of the stream data[0, size) in order with `threads`
 // decoder threads (0: automatic), alpha kept (RGBA32 pictures for a stream
