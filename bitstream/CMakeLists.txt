@@ -5,9 +5,11 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 mm_codec_library(mm_bitstream SOURCES
   src/alpha_mask.cpp
+  src/arith_coder.cpp
   src/block_list.cpp
   src/concatenate.cpp
   src/crc32.cpp
+  src/node_geometry.cpp
   src/stream.cpp)
 target_include_directories(mm_bitstream_objects PUBLIC include)
 target_link_libraries(mm_bitstream_objects PUBLIC PkgConfig::ZSTD)
