@@ -64,7 +64,8 @@ mm::enc::FrameSource source_of(const Rendered& r) {
 
 Bytes encode(const Rendered& r, const std::function<void(mm::enc::SequenceSettings&)>& tune) {
   mm::enc::SequenceSettings s;
-  s.hole_patches = false;  // the streams that test patches say so
+  s.hole_patches = false;     // the streams that test patches say so
+  s.planar_geometry = false;  // version 1.x streams; the 2.0 ones say so
   tune(s);
   mm::enc::SequenceStats stats;
   return mm::enc::encode_sequence(source_of(r), s, stats);
@@ -500,8 +501,8 @@ void write_invalid_containers(Suite& suite, const Bytes& good) {
   }
   {
     Bytes b = good;
-    b[8] = 2;
-    suite.invalid("unknown_version", "version 2.0", b);
+    b[8] = 3;
+    suite.invalid("unknown_version", "version 3.0", b);
   }
   {
     Bytes b = good;

@@ -11,6 +11,8 @@ add_library(mm_encoder STATIC
   src/keyframe_encoder.cpp
   src/keyframe_planner.cpp
   src/lattice_encoder.cpp
+  src/node_geometry_encoder.cpp
+  src/planar_sequence.cpp
   src/priority.cpp
   src/projective_model.cpp
   src/quadtree.cpp

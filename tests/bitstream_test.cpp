@@ -133,11 +133,11 @@ TEST(Stream, TruncationsAndBitFlipsAreReportedNeverMissed) {
 
 TEST(Stream, UnknownVersionIsRejectedByName) {
   auto bytes = tiny_stream();
-  bytes[8] = 2;
+  bytes[8] = 3;
   mm::bs::StreamMap map;
   std::string error;
   EXPECT_FALSE(mm::bs::scan_stream(bytes.data(), bytes.size(), map, error));
-  EXPECT_NE(error.find("unsupported stream version 2.0"), std::string::npos) << error;
+  EXPECT_NE(error.find("unsupported stream version 3.0"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -40,9 +40,10 @@ const MuseumSequence& orbit() {
   return *seq;
 }
 
-std::vector<std::uint8_t> encode(const MuseumSequence& seq, bool lossless) {
+std::vector<std::uint8_t> encode(const MuseumSequence& seq, bool lossless, bool planar = true) {
   mm::enc::SequenceSettings s;
   s.keyint = 8;
+  s.planar_geometry = planar;
   s.keyframe.lossless = lossless;
   s.hole_patches = false;  // what the core makes, unchanged
   mm::enc::SequenceStats stats;
@@ -51,7 +52,8 @@ std::vector<std::uint8_t> encode(const MuseumSequence& seq, bool lossless) {
 
 TEST(CodecStream, InBetweensEqualTheCoreBitForBit) {
   const MuseumSequence& seq = orbit();
-  const auto bytes = encode(seq, true);
+  // The per-arc faces of version 1.x, which encode_arc() makes alone.
+  const auto bytes = encode(seq, true, false);
   Decoder dec(bytes);
   ASSERT_EQ(dec.open_result, 0) << mmdec_last_error(dec.ctx);
   mm::analysis::PsnrAccumulator stream_psnr, core_psnr;

@@ -14,12 +14,15 @@ command -v oiiotool >/dev/null || { echo "oiiotool not installed: skipped"; exit
 "$bin/mmscene" --sprite --path orbit --frames 9 --size 96x64 -o sprite >/dev/null
 oiiotool --info sprite/images/frame_00000.png | grep -q "4 channel" || fail "mmscene --sprite wrote no alpha"
 grep -q '"sprite": true' sprite/transforms.json || fail "transforms.json does not say sprite"
+version() { echo "$(od -An -tu1 -j8 -N1 "$1" | tr -d ' ').$(od -An -tu1 -j9 -N1 "$1" | tr -d ' ')"; }
 "$bin/mmenc" sprite/transforms.json --alpha -o sprite.mmv --keyint 4 --lossless -q
-[ "$(od -An -tu1 -j9 -N1 sprite.mmv | tr -d ' ')" = 2 ] || fail "a stream with alpha must say version 1.2"
+[ "$(version sprite.mmv)" = 2.0 ] || fail "a sprite with node geometry must say version 2.0"
+"$bin/mmenc" sprite/transforms.json --alpha --motion trajectory -o sprite1.mmv --keyint 4 --lossless -q
+[ "$(version sprite1.mmv)" = 1.2 ] || fail "a sprite without node geometry must say version 1.2"
 
-# Without --alpha the same input is an ordinary 1.0 stream.
-"$bin/mmenc" sprite/transforms.json -o plain.mmv --keyint 4 --lossless -q
-[ "$(od -An -tu1 -j9 -N1 plain.mmv | tr -d ' ')" = 0 ] || fail "a stream without alpha must say version 1.0"
+# Without --alpha and without node geometry the same input is an ordinary 1.0 stream.
+"$bin/mmenc" sprite/transforms.json --motion auto -o plain.mmv --keyint 4 --lossless -q
+[ "$(version plain.mmv)" = 1.0 ] || fail "a stream without alpha or geometry must say version 1.0"
 
 # RGBA PNGs, MD5s of R, G, B, A (stable), checked by --verify.
 "$bin/mmdec" sprite.mmv -o frames -q

@@ -129,7 +129,9 @@ Figures run(mm::scene::PathKind path, bool lossless, std::vector<std::uint8_t>* 
   MmdecStreamInfo info;
   EXPECT_EQ(mmdec_get_info(c, &info), 0);
   EXPECT_EQ(info.has_alpha, 1u);
-  EXPECT_EQ(info.version_minor, 2u);
+  // Node geometry makes it 2.0, which includes 1.2's alpha.
+  EXPECT_EQ(info.version_major, 2u);
+  EXPECT_EQ(info.version_minor, 0u);
   const mm::RgbImage bg = background();
   mm::analysis::PsnrAccumulator between;
   for (std::uint32_t i = 0; i < info.frame_count; ++i) {
@@ -263,6 +265,7 @@ TEST(Sprite, StreamsWithoutAlphaStayVersionOneZero) {
   Sprite s = render_sprite(mm::scene::PathKind::orbit);
   mm::enc::SequenceSettings settings;
   settings.keyint = 8;
+  settings.planar_geometry = false;  // version 1.x tools only
   mm::enc::SequenceStats stats;
   mm::enc::FrameSource src = source_of(s);
   src.load = [&s](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {

@@ -10,7 +10,7 @@ namespace {
 
 // The options as typed, before they become SequenceSettings.
 struct Raw {
-  std::string fps_text = "30", keyint_text = "auto", motion = "auto", quadtree = "threshold";
+  std::string fps_text = "30", keyint_text = "auto", motion = "planar", quadtree = "threshold";
   int quality = 80, speed = 6, max_block = 32, max_keyint = 64;
   double psnr_target = 35.0, psnr_drop = 4.0, threshold = 1.0, quadratic_tolerance = 0.25;
   double patch_lambda = 1.0, map_lambda = 1.0;
@@ -67,12 +67,13 @@ void add_motion_and_patch_options(CLI::App& app, Raw& r) {
                  "Add a quadratic term where the linear trajectory misses by more than this, px")
       ->capture_default_str();
   app.add_flag("--no-quadratic", r.no_quadratic, "Linear trajectories only (the paper's model)");
-  app.add_option(
-         "--motion", r.motion,
-         "Block motion: trajectory (linear/quadratic in t, the paper), projective (exact reprojection "
-         "of each block, rotation removed), or auto (whichever is closer per arc)")
+  app.add_option("--motion", r.motion,
+                 "Block motion: planar (version 2.0: one geometry per keyframe, planar blocks drawn with "
+                 "their exact motion), trajectory (linear/quadratic in t, the paper), projective (exact "
+                 "reprojection of each block's anchor, rotation removed), or auto (trajectory or projective, "
+                 "whichever is closer per arc); all but planar write version 1.x streams")
       ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "trajectory", "projective"}));
+      ->check(CLI::IsMember({"planar", "auto", "trajectory", "projective"}));
   app.add_flag("--patches,!--no-patches", r.patches,
                "Send pixels of in-betweens where the hole fill misses by more than they cost (off by "
                "default: on the museum paths they cost more rate than they give PSNR, see the README)");
@@ -145,7 +146,10 @@ void fill_settings(const Raw& r, mm::enc::SequenceSettings& settings) {
   settings.arc.threshold_px = r.threshold;
   settings.arc.allow_quadratic = !r.no_quadratic;
   settings.arc.quadratic_tolerance_px = r.quadratic_tolerance;
-  settings.arc.motion_model = r.motion == "auto" ? -1 : r.motion == "projective" ? 1 : 0;
+  settings.planar_geometry = r.motion == "planar";
+  settings.arc.motion_model = r.motion == "auto" || r.motion == "planar" ? -1
+                              : r.motion == "projective"                 ? 1
+                                                                         : 0;
   settings.arc.max_block_log2 = 0;
   while ((1 << settings.arc.max_block_log2) < r.max_block) ++settings.arc.max_block_log2;
   settings.keyframe.lossless = r.lossless;

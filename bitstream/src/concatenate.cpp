@@ -42,6 +42,10 @@ bool check_segment(std::span<const std::uint8_t> segment, StreamMap& map, std::s
     Face face;
     if (!read_face(c, h, h.node_count, face, error)) return false;
   }
+  for (const ChunkRef& c : map.geometries) {
+    NodeGeometry g;
+    if (c.payload && !read_geometry(c, h, g, error)) return false;
+  }
   for (const ChunkRef& c : map.patches) {
     HolePatch patch;
     if (c.payload && !read_patch(c, h, patch, error)) return false;
@@ -54,12 +58,14 @@ struct IdBase {
   std::uint32_t frame = 0, node = 0, face = 0;
 };
 
-// The NODE or FACE payload with its ids moved by `base`.
+// The NODE, FACE or GEOM payload with its ids moved by `base` (a GEOM's
+// arithmetic-coded part names no id and is copied as it is).
 std::vector<std::uint8_t> renumbered_record(const char* type, const std::uint8_t* payload, std::uint32_t size,
                                             const IdBase& base) {
   std::vector<std::uint8_t> p(payload, payload + size);
-  const bool is_node = type[0] == 'N';
-  put_u32(p, 0, get_u32(p.data()) + (is_node ? base.node : base.face));
+  const bool is_node = type[0] == 'N', is_geometry = type[0] == 'G';
+  put_u32(p, 0, get_u32(p.data()) + (is_node || is_geometry ? base.node : base.face));
+  if (is_geometry) return p;
   if (is_node) {
     put_u32(p, 4, get_u32(p.data() + 4) + base.frame);  // the informative frame_index
   } else {
@@ -85,9 +91,11 @@ void append_segment(std::span<const std::uint8_t> segment, const StreamMap& map,
     std::memcpy(type, r.take(4), 4);
     const std::uint8_t* payload = r.take(size);
     pos += std::size_t(size) + 12;
-    if (std::memcmp(type, "NODE", 4) == 0 || std::memcmp(type, "FACE", 4) == 0) {
+    if (std::memcmp(type, "NODE", 4) == 0 || std::memcmp(type, "FACE", 4) == 0 ||
+        std::memcmp(type, "GEOM", 4) == 0) {
       const std::vector<std::uint8_t> p = renumbered_record(type, payload, size, base);
       writer.record(type, get_u32(p.data()), p);
+      if (type[0] == 'G') writer.raise_version_major(kVersionMajorGeometry);
     } else if (std::memcmp(type, "PTCH", 4) == 0) {
       std::vector<std::uint8_t> p(payload, payload + size);
       const std::uint32_t frame = get_u32(p.data()) + base.frame;

@@ -6,6 +6,7 @@
 #include "mm/bitstream/block_list.h"
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
+#include "mm/bitstream/node_geometry.h"
 
 namespace mm::bs {
 namespace {
@@ -150,13 +151,21 @@ void StreamWriter::face(const Face& f, int zstd_level) {
   for (int s = 0; s < f.source_count; ++s) w.u32(f.node_ids[std::size_t(s)]);
   w.u8(f.motion_model);
   w.u8(f.resampling);
-  w.u8(f.max_block_log2);
-  if (f.motion_model == 1)
+  // A planar face's blocks are its nodes' geometry: it has no block list
+  // and no quadtree of its own.
+  const bool planar = f.motion_model == kMotionModelPlanar;
+  w.u8(planar ? 0 : f.max_block_log2);
+  if (uses_projective_params(f.motion_model))
     for (int s = 0; s < f.source_count; ++s)
       for (int j = 0; j < f.source_count; ++j)
         write_projective(w, f.endpoints[std::size_t(s)][std::size_t(j)]);
-  w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
+  if (!planar) w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
   chunk("FACE", f.face_id, w.data());
+}
+
+void StreamWriter::geometry(const NodeGeometry& g) {
+  chunk("GEOM", g.node_id, write_geometry(g, header_.width, header_.height));
+  raise_version_major(kVersionMajorGeometry);
 }
 
 void StreamWriter::frame(const FrameRecord& fr) {
@@ -210,11 +219,12 @@ bool StreamScanner::signature_possible(const std::uint8_t* data, std::size_t siz
 
 bool StreamScanner::file_header(const std::uint8_t* data, std::string& error) {
   if (!signature_possible(data, kFileHeaderSize, error)) return false;
-  if (data[8] != kVersionMajor)
+  if (data[8] != kVersionMajor && data[8] != kVersionMajorGeometry)
     return error = "unsupported stream version " + std::to_string(data[8]) + "." + std::to_string(data[9]) +
-                   " (this decoder reads version 1.x)",
+                   " (this decoder reads versions 1.x and 2.x)",
            false;
   if (data[10] != 0 || data[11] != 0) return error = "file header: reserved bytes must be zero", false;
+  version_major_ = data[8];
   version_minor_ = data[9];
   have_file_header_ = true;
   return true;
@@ -235,7 +245,7 @@ bool StreamScanner::chunk_header(const std::uint8_t* data, std::uint64_t offset,
 }
 
 bool StreamScanner::keeps_payload(const std::array<char, 4>& type) {
-  for (const char* t : {"NODE", "FACE", "PTCH", "INDX"})
+  for (const char* t : {"NODE", "FACE", "GEOM", "PTCH", "INDX"})
     if (std::memcmp(type.data(), t, 4) == 0) return true;
   return false;
 }
@@ -325,6 +335,16 @@ bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, st
       return error = where + ": id " + std::to_string(id) + " is outside the header's count", false;
     if (table.contains(id)) return error = where + ": id " + std::to_string(id) + " appears twice", false;
     table.emplace(id, c);
+  } else if (type_is(c, "GEOM")) {
+    const std::uint32_t id = pr.u32();
+    if (version_major_ < kVersionMajorGeometry)
+      return error = where + ": node geometry needs a version 2 stream", false;
+    if (!pr.ok() || id >= header_.node_count)
+      return error = where + ": node_id " + std::to_string(id) + " is outside the header's count", false;
+    if (!nodes_.contains(id))
+      return error = where + ": comes before the NODE of node " + std::to_string(id), false;
+    if (geometries_.contains(id)) return error = where + ": node " + std::to_string(id) + " has two", false;
+    geometries_.emplace(id, c);
   } else if (type_is(c, "PTCH")) {
     const std::uint32_t frame = pr.u32();
     if (!pr.ok() || frame >= header_.frame_count)
@@ -404,6 +424,7 @@ void StreamScanner::resume() {
   index_chunk_ = ChunkRef{};
   nodes_.clear();
   faces_.clear();
+  geometries_.clear();
   patches_.clear();
   frames_.clear();
   records_.clear();
@@ -416,6 +437,8 @@ void StreamScanner::take(StreamMap& map) {
   for (const auto& [id, c] : nodes_) map.nodes[id] = c;
   map.faces.resize(header_.face_count);
   for (const auto& [id, c] : faces_) map.faces[id] = c;
+  if (!geometries_.empty()) map.geometries.resize(header_.node_count);
+  for (const auto& [id, c] : geometries_) map.geometries[id] = c;
   map.frames.resize(header_.frame_count);
   for (auto& [index, f] : frames_) map.frames[index] = std::move(f);
   if (!patches_.empty()) map.patches.resize(header_.frame_count);
@@ -440,6 +463,14 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
   }
   if (!scanner.finish(data + pos, size - pos, pos, error)) return false;
   scanner.take(map);
+  return true;
+}
+
+bool read_geometry(const ChunkRef& c, const SequenceHeader& header, NodeGeometry& g, std::string& error) {
+  const std::uint32_t id = c.size >= 4 ? ByteReader(c.payload, 4).u32() : 0;
+  std::string why;
+  if (!read_geometry(c.payload, c.size, header.width, header.height, header.node_count, g, why))
+    return error = describe(c, id) + ": " + why, false;
   return true;
 }
 
@@ -531,17 +562,25 @@ bool read_face(const ChunkRef& c, const SequenceHeader& header, std::uint32_t no
   f.resampling = std::uint8_t(r.u8());
   f.max_block_log2 = std::uint8_t(r.u8());
   if (!r.ok()) return error = where + ": truncated face header", false;
-  if (f.motion_model > 1)
+  if (f.motion_model > kMotionModelPlanar)
     return error = where + ": unknown motion_model " + std::to_string(f.motion_model), false;
   if (f.resampling > 1) return error = where + ": unknown resampling " + std::to_string(f.resampling), false;
   if (f.max_block_log2 > kMaxBlockLog2) return error = where + ": max_block_log2 exceeds 8", false;
-  if (f.source_count == 3 && f.motion_model != 1)
-    return error = where + ": a three-source face must use motion_model 1", false;
-  if (f.motion_model == 1)
+  if (f.source_count == 3 && !uses_projective_params(f.motion_model))
+    return error = where + ": a three-source face must use motion_model 1 or 2", false;
+  const bool planar = f.motion_model == kMotionModelPlanar;
+  if (planar && f.max_block_log2 != 0)
+    return error = where + ": a planar face's max_block_log2 must be 0", false;
+  if (uses_projective_params(f.motion_model))
     for (int s = 0; s < f.source_count; ++s)
       for (int j = 0; j < f.source_count; ++j)
         if (!read_projective(r, f.endpoints[std::size_t(s)][std::size_t(j)]))
           return error = where + ": endpoint params missing or out of range", false;
+  f.blocks.clear();
+  if (planar) {
+    if (r.remaining() != 0) return error = where + ": a planar face has data after its endpoints", false;
+    return true;  // its blocks come from its nodes' GEOM chunks
+  }
   std::string why;
   if (!read_block_list(r.position(), r.remaining(), header.width, header.height, f, why))
     return error = where + ": " + why, false;

@@ -59,6 +59,7 @@ namespace {
 // position, so each reads rows the hardware prefetcher cannot predict; with
 // the requests in flight together, the misses overlap instead of queueing.
 void prefetch_source(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src) {
+  if (p.warped) return;  // its source rows are not the destination's shifted
   const std::size_t row_bytes = 3 * std::size_t(p.x1 - p.x0);
   for (int y = y_lo; y < y_hi; ++y) {
     const std::uint8_t* row = src.at(p.x0 - p.dx, y - p.dy);

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "mm/bitstream/fixed_point.h"
+#include "mm/core/planar_block.h"
 #include "row_ops.h"
 
 #if defined(__SSE2__)
@@ -127,6 +128,9 @@ void draw_bilinear(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src
 bool place_block(const bs::Block& b, const RgbImage& src, std::uint8_t motion_model, const SourceParams& sp,
                  Resampling resampling, int width, int height, PlacedBlock& p) {
   if (b.x >= src.width || b.y >= src.height || b.size_log2 > 8) return false;
+  if (motion_model == bs::kMotionModelPlanar)
+    return place_planar(b, src.width, src.height, sp.projective, resampling == Resampling::bilinear, width,
+                        height, p);
   std::int32_t dx = 0, dy = 0;
   if (!block_displacement(b, src.width, src.height, motion_model, sp, dx, dy)) return false;
   std::int64_t wx = 0, wy = 0;
@@ -151,11 +155,14 @@ bool place_block(const bs::Block& b, const RgbImage& src, std::uint8_t motion_mo
   p.source = b.source;
   p.bilinear = resampling == Resampling::bilinear && (ex != 0 || ey != 0);
   p.label = b.disparity;
+  p.warped = false;
   return true;
 }
 
 void draw_placed(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
-  if (p.bilinear)
+  if (p.warped)
+    draw_warped(p, y_lo, y_hi, src, layer);
+  else if (p.bilinear)
     draw_bilinear(p, y_lo, y_hi, src, layer);
   else
     draw_nearest(p, y_lo, y_hi, src, layer);
@@ -163,7 +170,9 @@ void draw_placed(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, 
 
 bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t motion_model,
                         const SourceParams& sp, std::int32_t& dx, std::int32_t& dy) {
-  if (motion_model == 1) {
+  // A planar block (model 2) moves its anchor as a model 1 block with the
+  // plane's value there would.
+  if (bs::uses_projective_params(motion_model)) {
     // The anchor is the centre of the block's pixels (clipped to the
     // image), in 1/16 px.
     const int size = 1 << b.size_log2;

@@ -27,7 +27,7 @@ FrameParams face_params(const bs::Face& face, std::uint32_t t, const std::vector
     f.sources[1].weight = w1;
     f.sources[2].weight = w2;
   }
-  if (face.motion_model != 1) return f;
+  if (!bs::uses_projective_params(face.motion_model)) return f;
   for (int s = 0; s < face.source_count && s < 3; ++s) {
     const auto& e = face.endpoints[std::size_t(s)];
     if (exact && std::size_t(s) < exact->size())

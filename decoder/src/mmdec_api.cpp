@@ -104,7 +104,7 @@ int mmdec_get_info(const MmdecContext* c, MmdecStreamInfo* info) {
   info->frame_rate_den = h.frame_rate_den;
   info->node_count = h.node_count;
   info->face_count = h.face_count;
-  info->version_major = mm::bs::kVersionMajor;
+  info->version_major = std::uint32_t(records.version_major());
   info->version_minor = std::uint32_t(records.version_minor());
   info->has_alpha = h.alpha ? 1 : 0;
   return 0;

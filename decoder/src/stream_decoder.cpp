@@ -55,9 +55,28 @@ const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
       return error = bs::describe(*chunk, id) + ": names node " + std::to_string(f.node_ids[std::size_t(s)]) +
                      ", which is not in the stream",
              nullptr;
+  if (f.motion_model == bs::kMotionModelPlanar && !gather_geometry(*chunk, f, error)) return nullptr;
   if (faces_.size() >= kFaceCache) faces_.pop_front();
   faces_.emplace_back(id, std::move(f));
   return &faces_.back().second;
+}
+
+bool StreamDecoder::gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& f, std::string& error) {
+  // A planar face draws its sources' geometry, each source's blocks in its
+  // node's drawing order; the layers are independent, so source after source.
+  bs::NodeGeometry g;
+  for (int s = 0; s < f.source_count; ++s) {
+    const std::uint32_t node = f.node_ids[std::size_t(s)];
+    const bs::ChunkRef* chunk = records_->geometry(node);
+    if (!chunk)
+      return error = bs::describe(face_chunk, f.face_id) + ": node " + std::to_string(node) +
+                     " has no geometry (GEOM)",
+             false;
+    if (!bs::read_geometry(*chunk, header(), g, error)) return false;
+    for (bs::Block& b : g.blocks) b.source = std::uint8_t(s);
+    f.blocks.insert(f.blocks.end(), g.blocks.begin(), g.blocks.end());
+  }
+  return true;
 }
 
 bool StreamDecoder::motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,
@@ -94,7 +113,8 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
   options.resampling = f->resampling == 1 ? core::Resampling::bilinear : core::Resampling::nearest;
   options.threads = threads;
   options.fill = !header().alpha;  // a sprite's holes stay transparent (spec.md 5.8)
-  if (exact && !exact->empty() && (f->motion_model != 1 || exact->size() != f->source_count))
+  if (exact && !exact->empty() &&
+      (!bs::uses_projective_params(f->motion_model) || exact->size() != f->source_count))
     return error = bs::describe(*records_->face(face_id), face_id) +
                    ": a frame's projective params do not fit the face",
            false;

@@ -50,6 +50,7 @@ class StreamDecoder {
   // Streams with alpha: RGB 0 wherever alpha is 0.
   void clear_transparent(RgbImage& out) const;
   const bs::Face* face(std::uint32_t id, std::string& error);
+  bool gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& face, std::string& error);
 
   const bs::StreamScanner* records_;
   std::deque<std::pair<std::uint32_t, NodePicture>> nodes_;  // most recent last

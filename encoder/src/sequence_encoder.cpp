@@ -11,6 +11,7 @@
 #include "mm/bitstream/stream.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/synthesize.h"
+#include "planar_sequence.h"
 #include "record_fields.h"
 
 namespace mm::enc {
@@ -95,7 +96,8 @@ std::size_t bytes_written(const bs::StreamWriter& writer, Write&& write) {
 
 // Keyframe `k` of the plan (frame `frame`) and its frame record.
 void write_node(bs::StreamWriter& writer, const FrameSource& source, std::size_t k, std::size_t frame,
-                const EncodedKeyframe& coded, SequenceStats& stats) {
+                const EncodedKeyframe& coded, const std::vector<bs::NodeGeometry>& geometry,
+                SequenceStats& stats) {
   bs::Node node;
   node.node_id = std::uint32_t(k);
   node.frame_index = std::uint32_t(frame);
@@ -107,6 +109,19 @@ void write_node(bs::StreamWriter& writer, const FrameSource& source, std::size_t
   stats.bytes_keyframes += bytes_written(writer, [&] { writer.node(node); });
   stats.bytes_other +=
       bytes_written(writer, [&] { writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k))); });
+  // After the keyframe's own frame record, so a player shows the keyframe
+  // before it has the geometry that only the faces need.
+  if (k < geometry.size()) {
+    stats.bytes_maps += bytes_written(writer, [&] { writer.geometry(geometry[k]); });
+    // A node's blocks are counted once, here, not in every face that draws them.
+    stats.geometry_blocks += geometry[k].blocks.size();
+    stats.blocks += geometry[k].blocks.size();
+    for (const bs::Block& b : geometry[k].blocks) {
+      const int size = 1 << b.size_log2;
+      stats.block_pixels +=
+          std::size_t(std::min(size, source.width - b.x)) * std::size_t(std::min(size, source.height - b.y));
+    }
+  }
 }
 
 // Frame `f`, the `i`-th in-between of `arc`, preceded by its hole patch if
@@ -115,7 +130,8 @@ void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, co
                       const ArcEncoding& arc, const FramePatches& patches, SequenceStats& stats) {
   bs::FrameRecord record =
       bs::face_frame(std::uint32_t(f), face.face_id, arc.t[i],
-                     face.motion_model == 1 ? arc.projective[i] : std::vector<bs::ProjectiveParams>{});
+                     bs::uses_projective_params(face.motion_model) ? arc.projective[i]
+                                                                   : std::vector<bs::ProjectiveParams>{});
   if (f < patches.size() && patches[f]) {
     stats.bytes_holes += bytes_written(writer, [&] { writer.patch(*patches[f]); });
     record.hole_patch_count = 1;
@@ -124,10 +140,12 @@ void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, co
 }
 
 void count_arc(const ArcEncoding& arc, SequenceStats& stats) {
-  stats.blocks += arc.face.blocks.size();
-  stats.block_pixels += arc.stats.pixels;
+  const bool planar = arc.face.motion_model == bs::kMotionModelPlanar;
+  stats.blocks += planar ? 0 : arc.face.blocks.size();
+  stats.block_pixels += planar ? 0 : arc.stats.pixels;
   stats.quadratic_blocks += arc.stats.quadratic_blocks;
   stats.projective_faces += arc.stats.motion_model == 1;
+  stats.planar_faces += arc.face.motion_model == bs::kMotionModelPlanar;
   stats.priority_violations += arc.stats.priority_violations;
 }
 
@@ -150,7 +168,8 @@ void write_arc(bs::StreamWriter& writer, const SequenceSettings& settings, const
 // figures of `stats`.
 std::vector<std::uint8_t> write_stream(const FrameSource& source, const SequenceSettings& settings,
                                        const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                                       SequenceStats& stats, const FramePatches& patches = {}) {
+                                       const std::vector<bs::NodeGeometry>& geometry, SequenceStats& stats,
+                                       const FramePatches& patches = {}) {
   const std::vector<std::size_t>& keys = plan.keys;
   bs::SequenceHeader header =
       sequence_header(source, settings.fps_num, settings.fps_den, keys.size(), plan.arcs.size());
@@ -158,10 +177,11 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
+  stats.planar_faces = stats.geometry_blocks = 0;
   stats.priority_violations = 0;
-  write_node(writer, source, 0, keys[0], coded[0], stats);
+  write_node(writer, source, 0, keys[0], coded[0], geometry, stats);
   for (std::size_t k = 1; k < keys.size(); ++k) {
-    write_node(writer, source, k, keys[k], coded[k], stats);
+    write_node(writer, source, k, keys[k], coded[k], geometry, stats);
     write_arc(writer, settings, plan, k, patches, stats);
   }
   // A camera that has stopped: the remaining frames show the last keyframe.
@@ -181,11 +201,12 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
 // bisection still ends on a quality that fits (or on 0).
 std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
                                                      const SequenceSettings& settings,
-                                                     const KeyframePlan& plan, SequenceStats& stats,
-                                                     const EncodeProgress& progress) {
+                                                     const KeyframePlan& plan,
+                                                     const std::vector<bs::NodeGeometry>& geometry,
+                                                     SequenceStats& stats, const EncodeProgress& progress) {
   SequenceStats scratch;
   const std::vector<EncodedKeyframe> empty(plan.keys.size(), EncodedKeyframe{1, {}, {}});
-  const std::size_t fixed = write_stream(source, settings, plan, empty, scratch).size();
+  const std::size_t fixed = write_stream(source, settings, plan, empty, geometry, scratch).size();
   KeyframeSettings ks = settings.keyframe;
   // Bisection for the largest quality that fits. When none does, the last
   // one tried is quality 0, the smallest stream there is.
@@ -237,7 +258,7 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
     const ArcEncoding& arc = plan.arcs[k];
     for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
       const std::size_t i = f - plan.keys[k] - 1;
-      const auto* exact = arc.face.motion_model == 1 ? &arc.projective[i] : nullptr;
+      const auto* exact = bs::uses_projective_params(arc.face.motion_model) ? &arc.projective[i] : nullptr;
       const core::SynthesisStats st = core::synthesize(
           arc.face, sources, core::face_params(arc.face, arc.t[i], exact), options, scratch, out);
       // A hole: no source's block reached the pixel, so the fill guessed. (A
@@ -324,13 +345,15 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   const auto report = [&](std::size_t done) {
     if (progress) progress(done, total);
   };
-  const KeyframePlan plan =
+  KeyframePlan plan =
       plan_keyframes(source, settings, {stats.rd_lambda, price.bits_per_px, price.coded_sse_per_px},
                      [&](std::size_t k) { report(k / 2); });
   record_plan(source, settings, plan, stats);
+  std::vector<bs::NodeGeometry> geometry;
+  if (settings.planar_geometry) geometry = planarise_plan(source, settings, plan);
   std::vector<EncodedKeyframe> coded;
   if (settings.target_bytes > 0)
-    coded = code_keyframes_for_size(source, settings, plan, stats, progress);
+    coded = code_keyframes_for_size(source, settings, plan, geometry, stats, progress);
   else
     coded = code_keyframes(source, plan.keys, settings.keyframe, settings.alpha,
                            [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); });
@@ -338,7 +361,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   if (patches_wanted)
     patches = plan_patches(source, settings, plan, coded, price, stats,
                            [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
-  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, stats, patches);
+  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, geometry, stats, patches);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report(total);
   return bytes;

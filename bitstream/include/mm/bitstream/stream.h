@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mm/bitstream/node_geometry.h"
 #include "mm/bitstream/syntax.h"
 
 namespace mm::bs {
@@ -31,6 +32,8 @@ class StreamWriter {
   explicit StreamWriter(const SequenceHeader& header);
   void node(const Node& node);
   void face(const Face& face, int zstd_level = 19);
+  // A node's geometry (after its NODE); makes the stream version 2.0.
+  void geometry(const NodeGeometry& geometry);
   void frame(const FrameRecord& frame);
   // Goes before the FRAM of its frame, which has hole_patch_count 1. Makes
   // the stream's version_minor at least kVersionMinorPatches.
@@ -44,7 +47,14 @@ class StreamWriter {
   std::vector<std::uint8_t> finish();
 
   std::size_t size() const { return bytes_.size(); }
-  void raise_version_minor(std::uint8_t minor) { bytes_[9] = std::max(bytes_[9], minor); }
+  // Version 1.x streams name the lowest minor version whose features they
+  // use; version 2.0 includes all of 1.2.
+  void raise_version_minor(std::uint8_t minor) {
+    if (bytes_[8] == kVersionMajor) bytes_[9] = std::max(bytes_[9], minor);
+  }
+  void raise_version_major(std::uint8_t major) {
+    if (bytes_[8] < major) bytes_[8] = major, bytes_[9] = 0;
+  }
 
  private:
   void chunk(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload,
@@ -58,10 +68,11 @@ class StreamWriter {
 // node, face and frame record is. Every chunk's CRC has been checked.
 struct StreamMap {
   SequenceHeader header;
-  std::vector<ChunkRef> nodes;      // by node_id
-  std::vector<ChunkRef> faces;      // by face_id
-  std::vector<FrameRecord> frames;  // by frame_index, all parsed
-  std::vector<ChunkRef> patches;    // by frame_index; empty when the stream has none
+  std::vector<ChunkRef> nodes;       // by node_id
+  std::vector<ChunkRef> faces;       // by face_id
+  std::vector<ChunkRef> geometries;  // by node_id; empty when the stream has none
+  std::vector<FrameRecord> frames;   // by frame_index, all parsed
+  std::vector<ChunkRef> patches;     // by frame_index; empty when the stream has none
   std::size_t chunk_count = 0;
 };
 
@@ -120,12 +131,14 @@ class StreamScanner {
 
   bool has_header() const { return have_header_; }
   const SequenceHeader& header() const { return header_; }
+  int version_major() const { return version_major_; }
   int version_minor() const { return version_minor_; }
   std::uint64_t header_end() const { return header_end_; }  // offset just past SEQH
   bool resumed() const { return resumed_; }
   // A record, or null while the stream has not carried it.
   const ChunkRef* node(std::uint32_t id) const { return find(nodes_, id); }
   const ChunkRef* face(std::uint32_t id) const { return find(faces_, id); }
+  const ChunkRef* geometry(std::uint32_t node_id) const { return find(geometries_, node_id); }
   const ChunkRef* patch(std::uint32_t frame_index) const { return find(patches_, frame_index); }
   const FrameRecord* frame(std::uint32_t frame_index) const { return find(frames_, frame_index); }
   // The tables as scan_stream() returns them (moves the frame records out).
@@ -144,11 +157,11 @@ class StreamScanner {
   Limits limits_;
   bool have_file_header_ = false, have_header_ = false, have_end_ = false, have_index_ = false;
   bool resumed_ = false;
-  int version_minor_ = 0;
+  int version_major_ = 1, version_minor_ = 0;
   SequenceHeader header_;
   std::uint64_t header_end_ = 0, index_offset_ = 0;
   ChunkRef index_chunk_;
-  std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, patches_;
+  std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, geometries_, patches_;
   std::unordered_map<std::uint32_t, FrameRecord> frames_;
   std::vector<RecordPlace> records_;  // NODE, FACE, FRAM and PTCH chunks in stream order
   std::size_t chunk_count_ = 0;
@@ -162,6 +175,8 @@ bool scan_stream(const std::uint8_t* data, std::size_t size, StreamMap& map, std
 // `alpha`: the stream's sequence header has kSeqFlagAlpha (the node then
 // carries an alpha mask after its keyframe payload).
 bool read_node(const ChunkRef& chunk, Node& node, std::string& error, bool alpha = false);
+bool read_geometry(const ChunkRef& chunk, const SequenceHeader& header, NodeGeometry& geometry,
+                   std::string& error);
 // Parses and checks a PTCH chunk (the mosaic payload is left to the keyframe
 // decoder).
 bool read_patch(const ChunkRef& chunk, const SequenceHeader& header, HolePatch& patch, std::string& error);

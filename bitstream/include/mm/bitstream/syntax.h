@@ -20,8 +20,16 @@ inline constexpr std::uint32_t kMaxFaces = 1u << 20;
 inline constexpr int kMaxBlockLog2 = 8;
 inline constexpr std::uint32_t kMaxChunkSize = 1u << 30;
 
+// Version 2.0 adds node geometry (GEOM chunks) and motion_model 2. A stream
+// without them is a 1.x stream and says so; decoders read both majors.
 inline constexpr std::uint8_t kVersionMajor = 1;
 inline constexpr std::uint8_t kVersionMinor = 0;
+inline constexpr std::uint8_t kVersionMajorGeometry = 2;
+inline constexpr std::uint8_t kMotionModelTrajectory = 0, kMotionModelProjective = 1, kMotionModelPlanar = 2;
+// Models whose sources move by projective params (per frame or endpoints).
+inline constexpr bool uses_projective_params(std::uint8_t motion_model) {
+  return motion_model == kMotionModelProjective || motion_model == kMotionModelPlanar;
+}
 // The lowest version_minor of a stream with hole patches (PTCH chunks).
 inline constexpr std::uint8_t kVersionMinorPatches = 1;
 // The lowest version_minor of a stream with alpha (sequence header flag
@@ -78,7 +86,12 @@ struct Block {
   std::uint16_t disparity = 0;
   // motion_model 1: the anchor's disparity in its source camera, in the
   // face's parallax unit; moves the block with the frame's projective params.
+  // motion_model 2 (node geometry): the disparity plane's value at the
+  // anchor, equal to `disparity`.
   std::uint16_t parallax = 0;
+  // motion_model 2: the plane's gradients, disparity per pixel in
+  // 2^-kGradientFracBits (node_geometry.h).
+  std::int32_t gradient_x = 0, gradient_y = 0;
 };
 
 // --- face(): the blocks of 2 (an arc) or 3 source nodes, in drawing order.
@@ -86,8 +99,10 @@ struct Face {
   std::uint32_t face_id = 0;
   std::uint8_t source_count = 2;
   std::array<std::uint32_t, 3> node_ids{};
-  std::uint8_t motion_model = 0;  // 0: polynomial trajectories, 1: projective
-  std::uint8_t resampling = 1;    // 0: nearest pixel, 1: bilinear at 1/16 px
+  // 0: polynomial trajectories, 1: projective, 2: planar blocks of the nodes'
+  // geometry (GEOM chunks), drawn backward through their plane's motion.
+  std::uint8_t motion_model = 0;
+  std::uint8_t resampling = 1;  // 0: nearest pixel, 1: bilinear at 1/16 px
   std::uint8_t max_block_log2 = 5;
   // motion_model 1: endpoints[s][j] takes source s's pixels to node j's
   // camera (j < source_count); views between coded frames blend them.

@@ -22,6 +22,16 @@ enum class Resampling {
 bool block_displacement(const bs::Block& b, int width, int height, std::uint8_t motion_model,
                         const SourceParams& params, std::int32_t& dx, std::int32_t& dy);
 
+// motion_model 2: destination pixel (x0 + i, y0 + j) samples its source at
+// (sx, sy) + i * step_x + j * step_y, in 2^-20 px, if that lies inside the
+// block's source rectangle; its label is label >> 24 (clamped to 16 bits),
+// affine the same way.
+struct PlanarPlacement {
+  std::int64_t sx = 0, sy = 0, sx_step_x = 0, sy_step_x = 0, sx_step_y = 0, sy_step_y = 0;
+  std::int64_t label = 0, label_step_x = 0, label_step_y = 0;
+  std::int64_t src_x0 = 0, src_y0 = 0, src_x1 = 0, src_y1 = 0;  // 2^-20 px
+};
+
 // A block where it lands at a frame's parameters: its destination, clipped to
 // the frame and never empty, and how its pixels are sampled.
 struct PlacedBlock {
@@ -31,6 +41,8 @@ struct PlacedBlock {
   std::uint8_t source;
   bool bilinear;  // resampled (bilinear mode and a fractional rest)
   std::uint16_t label;
+  bool warped = false;  // motion_model 2: drawn backward through `planar`
+  PlanarPlacement planar;
 };
 
 // False when block `b` (of `src`) is not drawn: behind the camera, or landing

@@ -58,6 +58,11 @@ struct SequenceSettings {
   int patch_tile_log2 = 4;
   double patch_lambda = 1.0;
   bool bilinear = true;  // the faces' resampling
+  // Bitstream 2.0: one geometry per keyframe (GEOM), fitted planes drawn with
+  // their exact motion (motion_model 2); the arcs planned with `arc` are then
+  // rewritten over it. arc.threshold_px bounds its blocks' placement error.
+  bool planar_geometry = true;
+  int geometry_max_block_log2 = 7;
   // A sprite (paper 4.4): the frames show one object; pixels whose depth is
   // kTransparentDepth are not part of it. The stream has alpha: blocks carry
   // only the object's pixels, each keyframe an alpha mask, and the decoder
@@ -84,6 +89,7 @@ struct SequenceStats {
   std::size_t frames = 0, keyframes = 0, faces = 0;
   std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
+  std::size_t planar_faces = 0, geometry_blocks = 0;
   std::size_t priority_violations = 0;
   std::size_t patched_frames = 0, patch_tiles = 0, patch_candidates = 0;
   double rd_lambda = 0;        // the keyframe codec's slope: squared error per bit

@@ -1,0 +1,182 @@
+#include "node_geometry_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mm/core/planar_block.h"
+
+namespace mm::enc {
+namespace {
+
+constexpr float kBehind = std::numeric_limits<float>::quiet_NaN();
+
+double disparity_of(float depth) {
+  return std::isfinite(depth) && depth > 0 ? 1.0 / double(depth) : 0.0;
+}
+
+struct Target {
+  bs::ProjectiveParams params;
+  std::vector<float> x, y;  // each pixel's exact position in the target (NaN: behind the camera)
+};
+
+class GeometryBuilder {
+ public:
+  GeometryBuilder(const SourceView& node, const std::vector<Camera>& cameras, const NodeGeometrySettings& s)
+      : s_(s), w_(node.depth->width), h_(node.depth->height) {
+    const std::size_t n = std::size_t(w_) * std::size_t(h_);
+    disparity_.resize(n);
+    absent_.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float z = node.depth->values[i];
+      absent_[i] = s.alpha && is_transparent(z);
+      disparity_[i] = absent_[i] ? 0.0 : disparity_of(z);
+    }
+    for (const Camera& cam : cameras) {
+      Target t;
+      if (!planar_params(node.camera, cam, s.unit, t.params)) continue;
+      const ProjectiveReal real = projective_between(node.camera, cam);
+      t.x.resize(n);
+      t.y.resize(n);
+      for (int y = 0; y < h_; ++y)
+        for (int x = 0; x < w_; ++x) {
+          const std::size_t i = std::size_t(y) * std::size_t(w_) + std::size_t(x);
+          const glm::dvec3 q = real.m * glm::dvec3(x + 0.5, y + 0.5, 1.0) + disparity_[i] * real.e;
+          t.x[i] = q.z > 0 ? float(q.x / q.z) : kBehind;
+          t.y[i] = q.z > 0 ? float(q.y / q.z) : kBehind;
+        }
+      targets_.push_back(std::move(t));
+    }
+  }
+
+  bs::NodeGeometry run(NodeGeometryStats& stats) {
+    bs::NodeGeometry g;
+    g.max_block_log2 = std::uint8_t(s_.max_block_log2);
+    const int root = 1 << s_.max_block_log2;
+    for (int y = 0; y < h_; y += root)
+      for (int x = 0; x < w_; x += root) node(x, y, s_.max_block_log2, g, stats);
+    stats.blocks = g.blocks.size();
+    return g;
+  }
+
+ private:
+  struct Rect {
+    int x0, y0, x1, y1;
+  };
+
+  void node(int x, int y, int log2, bs::NodeGeometry& g, NodeGeometryStats& stats) {
+    if (x >= w_ || y >= h_) return;
+    const int size = 1 << log2;
+    const Rect r{x, y, std::min(x + size, w_), std::min(y + size, h_)};
+    const int absent = count_absent(r);
+    const int pixels = (r.x1 - r.x0) * (r.y1 - r.y0);
+    if (absent == pixels) return;  // nothing of the object here: an empty leaf
+    if (absent == 0) {
+      const bs::Block b = fit(r, log2);
+      const double error = log2 == 0 ? 0.0 : placement_error(b, r);
+      if (log2 == 0 || error <= s_.threshold_px) {
+        g.blocks.push_back(b);
+        stats.pixels += std::size_t(pixels);
+        stats.max_error_px = std::max(stats.max_error_px, error);
+        return;
+      }
+    }
+    const int half = size / 2;
+    node(x, y, log2 - 1, g, stats);
+    node(x + half, y, log2 - 1, g, stats);
+    node(x, y + half, log2 - 1, g, stats);
+    node(x + half, y + half, log2 - 1, g, stats);
+  }
+
+  int count_absent(const Rect& r) const {
+    if (!s_.alpha) return 0;
+    int n = 0;
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int x = r.x0; x < r.x1; ++x) n += absent_[index(x, y)];
+    return n;
+  }
+
+  std::size_t index(int x, int y) const { return std::size_t(y) * std::size_t(w_) + std::size_t(x); }
+
+  // The least-squares plane of the block's disparities about its anchor
+  // (its centre: the x and y terms are then independent), quantised.
+  bs::Block fit(const Rect& r, int log2) const {
+    const double cx = 0.5 * (r.x0 + r.x1), cy = 0.5 * (r.y0 + r.y1);
+    double sum = 0, sxd = 0, syd = 0, sxx = 0, syy = 0;
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int x = r.x0; x < r.x1; ++x) {
+        const double d = disparity_[index(x, y)], u = x + 0.5 - cx, v = y + 0.5 - cy;
+        sum += d;
+        sxd += u * d;
+        syd += v * d;
+        sxx += u * u;
+        syy += v * v;
+      }
+    const double n = double((r.x1 - r.x0) * (r.y1 - r.y0));
+    bs::Block b;
+    b.x = std::uint16_t(r.x0);
+    b.y = std::uint16_t(r.y0);
+    b.size_log2 = std::uint8_t(log2);
+    const double level = std::round(sum / n / s_.unit);
+    b.disparity = b.parallax = std::uint16_t(std::clamp(level, 0.0, double(bs::kMaxDisparity)));
+    if (log2 >= bs::kGradientMinLog2) {
+      const double scale = std::ldexp(1.0, bs::kGradientFracBits) / s_.unit, lim = bs::kMaxGradient;
+      b.gradient_x = std::int32_t(std::clamp(std::round(sxx > 0 ? sxd / sxx * scale : 0.0), -lim, lim));
+      b.gradient_y = std::int32_t(std::clamp(std::round(syy > 0 ? syd / syy * scale : 0.0), -lim, lim));
+    }
+    return b;
+  }
+
+  // The largest distance (px) between where the decoder's affine map puts a
+  // pixel of the block and where its own depth puts it, over all targets.
+  double placement_error(const bs::Block& b, const Rect& r) const {
+    double worst = 0;
+    for (const Target& t : targets_) {
+      core::PlanarWarp w;
+      const bool drawn = core::planar_warp(b, w_, h_, t.params, w);
+      const double kx = 1.0 / (2.0 * double(w.half_x)), ky = 1.0 / (2.0 * double(w.half_y));
+      for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) {
+          const std::size_t i = index(x, y);
+          if (std::isnan(t.x[i])) continue;  // behind this camera: never shown there
+          if (!drawn) return std::numeric_limits<double>::infinity();
+          const double du = (16.0 * x + 8 - double(w.anchor_x)) * kx,
+                       dv = (16.0 * y + 8 - double(w.anchor_y)) * ky;
+          const double px = (double(w.p0x) + double(w.span_xx) * du + double(w.span_yx) * dv) / 16.0;
+          const double py = (double(w.p0y) + double(w.span_xy) * du + double(w.span_yy) * dv) / 16.0;
+          worst = std::max(worst, std::hypot(px - double(t.x[i]), py - double(t.y[i])));
+        }
+    }
+    return worst;
+  }
+
+  const NodeGeometrySettings& s_;
+  int w_, h_;
+  std::vector<double> disparity_;
+  std::vector<std::uint8_t> absent_;
+  std::vector<Target> targets_;
+};
+
+}  // namespace
+
+bs::NodeGeometry encode_node_geometry(const SourceView& node, const std::vector<Camera>& targets,
+                                      const NodeGeometrySettings& settings, NodeGeometryStats& stats) {
+  stats = NodeGeometryStats{};
+  return GeometryBuilder(node, targets, settings).run(stats);
+}
+
+double geometry_unit(const std::vector<const DepthImage*>& depths) {
+  std::vector<double> sample;
+  for (const DepthImage* d : depths)
+    for (std::size_t i = 0; i < d->values.size(); i += 7) {
+      const float z = d->values[i];
+      if (!is_transparent(z)) sample.push_back(disparity_of(z));
+    }
+  return parallax_unit(std::move(sample));
+}
+
+bool planar_params(const Camera& source, const Camera& target, double unit, bs::ProjectiveParams& out) {
+  return quantise_projective(projective_between(source, target), unit, out);
+}
+
+}  // namespace mm::enc

@@ -1,0 +1,90 @@
+#include "planar_sequence.h"
+
+#include <algorithm>
+
+#include "node_geometry_encoder.h"
+
+namespace mm::enc {
+namespace {
+
+// The cameras node k serves: the far node and the middle in-between of each
+// arc it ends, where its blocks move the most and where they are seen with
+// the most weight.
+std::vector<Camera> node_targets(const FrameSource& source, const std::vector<std::size_t>& keys,
+                                 std::size_t k) {
+  std::vector<Camera> targets;
+  const auto add_arc = [&](std::size_t a, std::size_t b) {
+    targets.push_back(source.camera(k == a ? keys[b] : keys[a]));
+    const std::size_t mid = (keys[a] + keys[b]) / 2;
+    if (mid != keys[a] && mid != keys[b]) targets.push_back(source.camera(mid));
+  };
+  if (k > 0) add_arc(k - 1, k);
+  if (k + 1 < keys.size()) add_arc(k, k + 1);
+  return targets;
+}
+
+// The arc's face as motion_model 2, if every camera's params fit the syntax.
+bool planar_face(const FrameSource& source, const std::vector<std::size_t>& keys, std::size_t k, double unit,
+                 const std::vector<bs::NodeGeometry>& geometry, ArcEncoding& arc) {
+  const Camera cams[2] = {source.camera(keys[k]), source.camera(keys[k + 1])};
+  bs::Face face = arc.face;
+  face.motion_model = bs::kMotionModelPlanar;
+  face.source_count = 2;
+  face.max_block_log2 = 0;
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < 2; ++j)
+      if (!planar_params(cams[s], cams[j], unit, face.endpoints[std::size_t(s)][std::size_t(j)]))
+        return false;
+  std::vector<std::vector<bs::ProjectiveParams>> frames;
+  for (std::size_t f = keys[k] + 1; f < keys[k + 1]; ++f) {
+    std::vector<bs::ProjectiveParams> params(2);
+    for (int s = 0; s < 2; ++s)
+      if (!planar_params(cams[s], source.camera(f), unit, params[std::size_t(s)])) return false;
+    frames.push_back(std::move(params));
+  }
+  face.blocks.clear();
+  for (std::uint8_t s = 0; s < 2; ++s)
+    for (bs::Block b : geometry[k + s].blocks) {
+      b.source = s;
+      face.blocks.push_back(b);
+    }
+  arc.face = std::move(face);
+  arc.projective = std::move(frames);
+  arc.stats.motion_model = bs::kMotionModelPlanar;
+  return true;
+}
+
+}  // namespace
+
+std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const SequenceSettings& settings,
+                                             KeyframePlan& plan,
+                                             const std::function<void(std::size_t)>& done) {
+  const std::vector<std::size_t>& keys = plan.keys;
+  std::vector<RgbImage> colors(keys.size());
+  std::vector<DepthImage> depths(keys.size());
+  std::vector<const DepthImage*> depth_of;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    source.load(keys[k], colors[k], depths[k]);
+    depth_of.push_back(&depths[k]);
+  }
+  NodeGeometrySettings gs;
+  gs.threshold_px = settings.arc.threshold_px;
+  gs.max_block_log2 = settings.geometry_max_block_log2;
+  gs.unit = geometry_unit(depth_of);
+  gs.alpha = settings.alpha;
+  std::vector<bs::NodeGeometry> geometry(keys.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const SourceView view{&colors[k], &depths[k], source.camera(keys[k])};
+    NodeGeometryStats stats;
+    geometry[k] = encode_node_geometry(view, node_targets(source, keys, k), gs, stats);
+    geometry[k].node_id = std::uint32_t(k);
+    if (done) done(k);
+  }
+  // A still arc keeps its face without blocks (a copy of its first node);
+  // an arc whose cameras the params cannot express keeps its own blocks.
+  for (std::size_t k = 0; k < plan.arcs.size(); ++k)
+    if (!plan.arcs[k].stats.still) planar_face(source, keys, k, gs.unit, geometry, plan.arcs[k]);
+  return geometry;
+}
+
+}  // namespace mm::enc
