@@ -16,8 +16,20 @@ using geometry::gradient_class;
 using geometry::Neighbours;
 using geometry::Prediction;
 
-// The fixed part of a GEOM payload: node_id, max_block_log2, block_count.
-constexpr std::size_t kGeometryHeader = 9;
+// The fixed part of a GEOM payload: node_id, max_block_log2,
+// precision_shift, block_count.
+constexpr std::size_t kGeometryHeader = 10;
+
+// The residual (in steps of 2^shift) that brings `pred` nearest `target`
+// while the result stays in [lo, hi].
+std::int64_t quantised_residual(std::int64_t target, std::int64_t pred, int shift, std::int64_t lo,
+                                std::int64_t hi) {
+  const std::int64_t step = std::int64_t(1) << shift;
+  std::int64_t r = floor_div(2 * (target - pred) + step, 2 * step);
+  while (pred + r * step > hi) --r;
+  while (pred + r * step < lo) ++r;
+  return std::clamp<std::int64_t>(r, -kArithMaxSe, kArithMaxSe);
+}
 
 std::uint64_t node_key(std::uint32_t x, std::uint32_t y, int size_log2) {
   return (std::uint64_t(x) << 36) | (std::uint64_t(y) << 8) | std::uint64_t(size_log2);
@@ -37,10 +49,16 @@ class GeometryWriter {
     }
   }
 
-  std::vector<std::uint8_t> run() {
+  std::vector<std::uint8_t> run(NodeGeometry* decoded) {
+    decoded_ = decoded;
+    if (decoded_) {
+      *decoded_ = g_;
+      decoded_->blocks.clear();
+    }
     const std::uint32_t root = 1u << g_.max_block_log2;
     for (std::uint32_t y = 0; y < height_; y += root)
       for (std::uint32_t x = 0; x < width_; x += root) node(x, y, g_.max_block_log2);
+    if (decoded_) sort_into_drawing_order(decoded_->blocks, g_.max_block_log2);
     return coder_.finish();
   }
 
@@ -69,16 +87,24 @@ class GeometryWriter {
     b.size_log2 = std::uint8_t(log2);
     const std::int64_t ax = block_anchor_x(b, width_), ay = block_anchor_y(b, height_);
     if (present) {
-      b = g_.blocks[leaf->second];
+      const Block& target = g_.blocks[leaf->second];
       const Prediction p = neighbours_.predict(x, y, log2, ax, ay);
-      coder_.se(ctx_.disparity[p.disparity_class], std::int32_t(b.disparity) - p.disparity);
+      const int shift = g_.precision_shift;
+      const std::int64_t rd = quantised_residual(target.disparity, p.disparity, shift, 0, kMaxDisparity);
+      coder_.se(ctx_.disparity[p.disparity_class], std::int32_t(rd));
+      b.disparity = b.parallax = std::uint16_t(p.disparity + (rd << shift));
       if (log2 >= kGradientMinLog2) {
-        const int c = gradient_class(log2);
-        coder_.se(ctx_.gradient_x[c], b.gradient_x - p.gradient_x);
-        coder_.se(ctx_.gradient_y[c], b.gradient_y - p.gradient_y);
-      } else {
-        b.gradient_x = b.gradient_y = 0;  // not coded: the decoder reads zero
+        const int c = gradient_class(log2), gs = gradient_shift(shift, log2);
+        const std::int64_t rx =
+            quantised_residual(target.gradient_x, p.gradient_x, gs, -kMaxGradient, kMaxGradient);
+        const std::int64_t ry =
+            quantised_residual(target.gradient_y, p.gradient_y, gs, -kMaxGradient, kMaxGradient);
+        coder_.se(ctx_.gradient_x[c], std::int32_t(rx));
+        coder_.se(ctx_.gradient_y[c], std::int32_t(ry));
+        b.gradient_x = std::int32_t(p.gradient_x + (rx << gs));
+        b.gradient_y = std::int32_t(p.gradient_y + (ry << gs));
       }
+      if (decoded_) decoded_->blocks.push_back(b);
     }
     neighbours_.record(x, y, log2, present, &b, ax, ay);
   }
@@ -90,6 +116,7 @@ class GeometryWriter {
   Neighbours neighbours_;
   Contexts ctx_;
   ArithEncoder coder_;
+  NodeGeometry* decoded_ = nullptr;
 };
 
 class GeometryReader {
@@ -141,12 +168,16 @@ class GeometryReader {
         return;
       }
       const Prediction p = neighbours_.predict(x, y, log2, ax, ay);
-      const std::int64_t d = std::int64_t(p.disparity) + decoder_.se(ctx_.disparity[p.disparity_class]);
+      const int shift = g_.precision_shift;
+      const std::int64_t d =
+          std::int64_t(p.disparity) +
+          std::int64_t(decoder_.se(ctx_.disparity[p.disparity_class])) * (std::int64_t(1) << shift);
       std::int64_t gx = 0, gy = 0;
       if (log2 >= kGradientMinLog2) {
         const int c = gradient_class(log2);
-        gx = std::int64_t(p.gradient_x) + decoder_.se(ctx_.gradient_x[c]);
-        gy = std::int64_t(p.gradient_y) + decoder_.se(ctx_.gradient_y[c]);
+        const std::int64_t step = std::int64_t(1) << gradient_shift(shift, log2);
+        gx = std::int64_t(p.gradient_x) + std::int64_t(decoder_.se(ctx_.gradient_x[c])) * step;
+        gy = std::int64_t(p.gradient_y) + std::int64_t(decoder_.se(ctx_.gradient_y[c])) * step;
       }
       if (!decoder_.ok()) return;
       if (d < 0 || d > kMaxDisparity || gx < -kMaxGradient || gx > kMaxGradient || gy < -kMaxGradient ||
@@ -173,12 +204,14 @@ class GeometryReader {
 
 }  // namespace
 
-std::vector<std::uint8_t> write_geometry(const NodeGeometry& g, std::uint32_t width, std::uint32_t height) {
+std::vector<std::uint8_t> write_geometry(const NodeGeometry& g, std::uint32_t width, std::uint32_t height,
+                                         NodeGeometry* decoded) {
   ByteWriter w;
   w.u32(g.node_id);
   w.u8(g.max_block_log2);
+  w.u8(g.precision_shift);
   w.u32(std::uint32_t(g.blocks.size()));
-  w.bytes(GeometryWriter(g, width, height).run());
+  w.bytes(GeometryWriter(g, width, height).run(decoded));
   return std::move(w.data());
 }
 
@@ -188,11 +221,13 @@ bool read_geometry(const std::uint8_t* data, std::size_t size, std::uint32_t wid
   ByteReader r(data, size);
   g.node_id = r.u32();
   g.max_block_log2 = std::uint8_t(r.u8());
+  g.precision_shift = std::uint8_t(r.u8());
   const std::uint32_t block_count = r.u32();
   if (!r.ok() || size < kGeometryHeader) return error = "geometry header is truncated", false;
   if (g.node_id >= node_count)
     return error = "geometry names node " + std::to_string(g.node_id) + ", which does not exist", false;
   if (g.max_block_log2 > kMaxBlockLog2) return error = "geometry max_block_log2 exceeds 8", false;
+  if (g.precision_shift > kMaxPrecisionShift) return error = "geometry precision_shift exceeds 15", false;
   if (std::uint64_t(block_count) > std::uint64_t(width) * height)
     return error = "geometry block_count " + std::to_string(block_count) + " exceeds the node's pixels",
            false;

@@ -47,11 +47,14 @@ class GeometryBuilder {
         }
       targets_.push_back(std::move(t));
     }
+    shift_ = precision_shift(node, cameras);
   }
 
   bs::NodeGeometry run(NodeGeometryStats& stats) {
     bs::NodeGeometry g;
     g.max_block_log2 = std::uint8_t(s_.max_block_log2);
+    g.precision_shift = std::uint8_t(shift_);
+    stats.precision_shift = shift_;
     const int root = 1 << s_.max_block_log2;
     for (int y = 0; y < h_; y += root)
       for (int x = 0; x < w_; x += root) node(x, y, s_.max_block_log2, g, stats);
@@ -88,6 +91,33 @@ class GeometryBuilder {
     node(x + half, y + half, log2 - 1, g, stats);
   }
 
+  // How far one disparity step moves a pixel at most (sampled on a grid, at
+  // its own depth, in every target): the shift keeps a step under
+  // disparity_step_px.
+  int precision_shift(const SourceView& node, const std::vector<Camera>& cameras) const {
+    double most = 0;
+    for (const Camera& cam : cameras) {
+      const ProjectiveReal real = projective_between(node.camera, cam);
+      for (int y = 4; y < h_; y += 8)
+        for (int x = 4; x < w_; x += 8) {
+          const double d = disparity_[index(x, y)];
+          glm::dvec2 a, b;
+          if (!projective_displacement_real(real, x + 0.5, y + 0.5, d, a) ||
+              !projective_displacement_real(real, x + 0.5, y + 0.5, d + s_.unit, b))
+            continue;
+          most = std::max(most, glm::length(b - a));
+        }
+    }
+    if (!(most > 0)) return 0;
+    const int shift = int(std::floor(std::log2(s_.disparity_step_px / most)));
+    return std::clamp(shift, 0, 12);
+  }
+
+  static std::int64_t round_to_step(double v, int shift) {
+    const double step = std::ldexp(1.0, shift);
+    return std::int64_t(std::round(v / step) * step);
+  }
+
   int count_absent(const Rect& r) const {
     if (!s_.alpha) return 0;
     int n = 0;
@@ -117,12 +147,18 @@ class GeometryBuilder {
     b.x = std::uint16_t(r.x0);
     b.y = std::uint16_t(r.y0);
     b.size_log2 = std::uint8_t(log2);
-    const double level = std::round(sum / n / s_.unit);
-    b.disparity = b.parallax = std::uint16_t(std::clamp(level, 0.0, double(bs::kMaxDisparity)));
+    // To the precision the stream will code it with (the coded plane lies
+    // within half a step of the fit, as this does).
+    const std::int64_t level = round_to_step(sum / n / s_.unit, shift_);
+    b.disparity = b.parallax = std::uint16_t(std::clamp<std::int64_t>(level, 0, bs::kMaxDisparity));
     if (log2 >= bs::kGradientMinLog2) {
-      const double scale = std::ldexp(1.0, bs::kGradientFracBits) / s_.unit, lim = bs::kMaxGradient;
-      b.gradient_x = std::int32_t(std::clamp(std::round(sxx > 0 ? sxd / sxx * scale : 0.0), -lim, lim));
-      b.gradient_y = std::int32_t(std::clamp(std::round(syy > 0 ? syd / syy * scale : 0.0), -lim, lim));
+      const double scale = std::ldexp(1.0, bs::kGradientFracBits) / s_.unit;
+      const std::int64_t lim = bs::kMaxGradient;
+      const int gs = bs::gradient_shift(shift_, log2);
+      b.gradient_x =
+          std::int32_t(std::clamp(round_to_step(sxx > 0 ? sxd / sxx * scale : 0.0, gs), -lim, lim));
+      b.gradient_y =
+          std::int32_t(std::clamp(round_to_step(syy > 0 ? syd / syy * scale : 0.0, gs), -lim, lim));
     }
     return b;
   }
@@ -155,6 +191,7 @@ class GeometryBuilder {
   std::vector<double> disparity_;
   std::vector<std::uint8_t> absent_;
   std::vector<Target> targets_;
+  int shift_ = 0;
 };
 
 }  // namespace

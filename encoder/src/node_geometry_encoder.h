@@ -18,11 +18,15 @@ struct NodeGeometrySettings {
   int max_block_log2 = 7;
   double unit = 1.0;   // the disparity (1 / depth) of one plane step, sequence-wide
   bool alpha = false;  // transparent pixels (kTransparentDepth) get no block
+  // The coarsest plane precision whose one step moves no pixel by more than
+  // this in any target (precision_shift).
+  double disparity_step_px = 1.0 / 16;
 };
 
 struct NodeGeometryStats {
   std::size_t blocks = 0, pixels = 0;
   double max_error_px = 0;  // over the blocks kept whole above size 1
+  int precision_shift = 0;
 };
 
 // `targets`: the cameras of the frames (or nodes) the node is a source for;

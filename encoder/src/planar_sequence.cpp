@@ -76,8 +76,10 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const SourceView view{&colors[k], &depths[k], source.camera(keys[k])};
     NodeGeometryStats stats;
-    geometry[k] = encode_node_geometry(view, node_targets(source, keys, k), gs, stats);
-    geometry[k].node_id = std::uint32_t(k);
+    bs::NodeGeometry fitted = encode_node_geometry(view, node_targets(source, keys, k), gs, stats);
+    fitted.node_id = std::uint32_t(k);
+    // The faces draw what the decoder will read back: the planes as coded.
+    bs::write_geometry(fitted, std::uint32_t(source.width), std::uint32_t(source.height), &geometry[k]);
     if (done) done(k);
   }
   // A still arc keeps its face without blocks (a copy of its first node);

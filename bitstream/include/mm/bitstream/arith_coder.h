@@ -11,6 +11,7 @@
 // with.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -182,6 +183,8 @@ class ArithEncoder {
 
   // -log2 of the probability the context gives the bit, for rate estimates.
   static double bit_cost(const ArithContext& c, int bit);
+  // Bits written so far, the fraction in Range included (for rate measures).
+  double bits() const { return 8.0 * double(out_.size() + cache_size_) - std::log2(double(range_)); }
 
  private:
   void encode(std::uint32_t bound, int bit);

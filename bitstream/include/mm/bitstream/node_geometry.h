@@ -21,10 +21,21 @@ inline constexpr std::int32_t kMaxGradient = 1 << 24;
 // moves a pixel by less than the disparity rounding does.
 inline constexpr int kGradientMinLog2 = 2;
 inline constexpr std::int32_t kMaxDisparity = 65535;
+inline constexpr int kMaxPrecisionShift = 15;
+
+// Residuals are coded in steps of 2^precision_shift disparity units, and a
+// block's gradient residuals in steps that tilt its plane by one such step
+// across half its width: coarser for larger blocks' neighbours' sake, and
+// never finer than the disparity itself is coded.
+inline int gradient_shift(int precision_shift, int size_log2) {
+  const int s = precision_shift + kGradientFracBits - (size_log2 - 1);
+  return s < 0 ? 0 : s;
+}
 
 struct NodeGeometry {
   std::uint32_t node_id = 0;
   std::uint8_t max_block_log2 = 6;
+  std::uint8_t precision_shift = 0;
   // Source 0 blocks; read_geometry() returns them in drawing order (4.7:
   // disparity ascending, then coding order). `parallax` equals `disparity`.
   std::vector<Block> blocks;
@@ -53,9 +64,11 @@ inline std::int32_t plane_disparity(std::int32_t disparity, std::int32_t gx, std
 }
 
 // The GEOM payload for `geometry`, whose blocks must be disjoint quadtree
-// nodes of a width x height image below max_block_log2 (any order).
+// nodes of a width x height image below max_block_log2 (any order). Each
+// plane is coded to the nearest value the precision allows; `decoded`, if
+// given, receives the geometry as a decoder reads it back.
 std::vector<std::uint8_t> write_geometry(const NodeGeometry& geometry, std::uint32_t width,
-                                         std::uint32_t height);
+                                         std::uint32_t height, NodeGeometry* decoded = nullptr);
 
 // Parses a GEOM payload; `node_count` bounds its node_id.
 bool read_geometry(const std::uint8_t* data, std::size_t size, std::uint32_t width, std::uint32_t height,
