@@ -143,16 +143,45 @@ bool place_planar(const bs::Block& b, int src_width, int src_height, const bs::P
   return true;
 }
 
+// The steps k >= 0 along a row for which lo <= v + k * step < hi: [first,
+// last) (possibly empty), exactly, so the row is drawn without testing each
+// pixel.
+void inside_range(std::int64_t v, std::int64_t step, std::int64_t lo, std::int64_t hi, std::int64_t& first,
+                  std::int64_t& last) {
+  if (step == 0) {
+    if (v < lo || v >= hi) last = first;
+    return;
+  }
+  std::int64_t a, b;
+  if (step > 0) {
+    a = -floor_div(v - lo, step);  // ceil((lo - v) / step)
+    b = -floor_div(v - hi, step);  // ceil((hi - v) / step)
+  } else {
+    const std::int64_t down = -step;   // lo <= v - k down <= hi - 1
+    a = -floor_div(hi - 1 - v, down);  // ceil((v - hi + 1) / down)
+    b = floor_div(v - lo, down) + 1;
+  }
+  first = std::max(first, a);
+  last = std::min(last, b);
+}
+
 void draw_warped(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
   const PlanarPlacement& q = p.planar;
   const int w = src.width, h = src.height;
   for (int y = y_lo; y < y_hi; ++y) {
     const std::int64_t row = y - p.y0;
-    std::int64_t sx = q.sx + row * q.sx_step_y, sy = q.sy + row * q.sy_step_y;
-    std::int64_t label = q.label + row * q.label_step_y;
-    for (int x = p.x0; x < p.x1; ++x, sx += q.sx_step_x, sy += q.sy_step_x, label += q.label_step_x) {
-      if (sx < q.src_x0 || sx >= q.src_x1 || sy < q.src_y0 || sy >= q.src_y1) continue;
-      const std::size_t i = layer.at(x, y);
+    const std::int64_t sx0 = q.sx + row * q.sx_step_y, sy0 = q.sy + row * q.sy_step_y;
+    const std::int64_t label0 = q.label + row * q.label_step_y;
+    std::int64_t first = 0, last = p.x1 - p.x0;
+    inside_range(sx0, q.sx_step_x, q.src_x0, q.src_x1, first, last);
+    inside_range(sy0, q.sy_step_x, q.src_y0, q.src_y1, first, last);
+    if (first >= last) continue;
+    std::int64_t sx = sx0 + first * q.sx_step_x, sy = sy0 + first * q.sy_step_x;
+    std::int64_t label = label0 + first * q.label_step_x;
+    const std::size_t i0 = layer.at(p.x0 + int(first), y);
+    for (std::int64_t k = first; k < last;
+         ++k, sx += q.sx_step_x, sy += q.sy_step_x, label += q.label_step_x) {
+      const std::size_t i = i0 + std::size_t(k - first);
       std::uint8_t* o = layer.rgb + 3 * i;
       if (p.bilinear) {
         // The sample's position minus half a pixel, in 1/16 px: between
@@ -167,8 +196,8 @@ void draw_warped(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, 
         const std::uint8_t *a = src.at(x0, y0), *bb = src.at(x1, y0), *c = src.at(x0, y1),
                            *d = src.at(x1, y1);
         const int w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
-        for (int k = 0; k < 3; ++k)
-          o[k] = std::uint8_t((w00 * a[k] + w10 * bb[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
+        for (int k3 = 0; k3 < 3; ++k3)
+          o[k3] = std::uint8_t((w00 * a[k3] + w10 * bb[k3] + w01 * c[k3] + w11 * d[k3] + 128) >> 8);
       } else {
         const std::uint8_t* s = src.at(int(sx >> kSourcePositionBits), int(sy >> kSourcePositionBits));
         o[0] = s[0];

@@ -57,7 +57,17 @@ class GeometryBuilder {
     stats.precision_shift = shift_;
     const int root = 1 << s_.max_block_log2;
     for (int y = 0; y < h_; y += root)
-      for (int x = 0; x < w_; x += root) node(x, y, s_.max_block_log2, g, stats);
+      for (int x = 0; x < w_; x += root) {
+        if (s_.rd_lambda > 0)
+          rd_node(x, y, s_.max_block_log2, g);
+        else
+          node(x, y, s_.max_block_log2, g);
+      }
+    for (const bs::Block& b : g.blocks) {
+      const Rect r = rect(b.x, b.y, b.size_log2);
+      stats.pixels += std::size_t((r.x1 - r.x0) * (r.y1 - r.y0));
+      if (b.size_log2 > 0) stats.max_error_px = std::max(stats.max_error_px, evaluate(b, r).worst);
+    }
     stats.blocks = g.blocks.size();
     return g;
   }
@@ -67,28 +77,61 @@ class GeometryBuilder {
     int x0, y0, x1, y1;
   };
 
-  void node(int x, int y, int log2, bs::NodeGeometry& g, NodeGeometryStats& stats) {
-    if (x >= w_ || y >= h_) return;
+  Rect rect(int x, int y, int log2) const {
     const int size = 1 << log2;
-    const Rect r{x, y, std::min(x + size, w_), std::min(y + size, h_)};
+    return Rect{x, y, std::min(x + size, w_), std::min(y + size, h_)};
+  }
+
+  // By threshold: whole while every pixel lands within threshold_px.
+  void node(int x, int y, int log2, bs::NodeGeometry& g) {
+    if (x >= w_ || y >= h_) return;
+    const Rect r = rect(x, y, log2);
     const int absent = count_absent(r);
-    const int pixels = (r.x1 - r.x0) * (r.y1 - r.y0);
-    if (absent == pixels) return;  // nothing of the object here: an empty leaf
+    if (absent == (r.x1 - r.x0) * (r.y1 - r.y0)) return;  // nothing of the object here: an empty leaf
     if (absent == 0) {
       const bs::Block b = fit(r, log2);
-      const double error = log2 == 0 ? 0.0 : placement_error(b, r);
-      if (log2 == 0 || error <= s_.threshold_px) {
+      if (log2 == 0 || evaluate(b, r).worst <= s_.threshold_px) {
         g.blocks.push_back(b);
-        stats.pixels += std::size_t(pixels);
-        stats.max_error_px = std::max(stats.max_error_px, error);
         return;
       }
     }
-    const int half = size / 2;
-    node(x, y, log2 - 1, g, stats);
-    node(x + half, y, log2 - 1, g, stats);
-    node(x, y + half, log2 - 1, g, stats);
-    node(x + half, y + half, log2 - 1, g, stats);
+    const int half = 1 << (log2 - 1);
+    node(x, y, log2 - 1, g);
+    node(x + half, y, log2 - 1, g);
+    node(x, y + half, log2 - 1, g);
+    node(x + half, y + half, log2 - 1, g);
+  }
+
+  // By rate and distortion: whole unless its four children's error plus
+  // their bits (at rd_lambda) cost less; never whole beyond rd_max_error_px.
+  // Returns the cost of what it chose, with its blocks appended to g.
+  double rd_node(int x, int y, int log2, bs::NodeGeometry& g) {
+    if (x >= w_ || y >= h_) return 0;
+    const Rect r = rect(x, y, log2);
+    const int absent = count_absent(r);
+    if (absent == (r.x1 - r.x0) * (r.y1 - r.y0)) return s_.rd_lambda * s_.rd_empty_bits;
+    double keep = std::numeric_limits<double>::infinity();
+    bs::Block b;
+    if (absent == 0) {
+      b = fit(r, log2);
+      const Evaluation e = evaluate(b, r);
+      if (log2 == 0 || e.worst <= s_.rd_max_error_px) keep = e.distortion + s_.rd_lambda * s_.rd_block_bits;
+      if (log2 == 0) {
+        g.blocks.push_back(b);
+        return keep;
+      }
+    }
+    const std::size_t mark = g.blocks.size();
+    const int half = 1 << (log2 - 1);
+    double split = s_.rd_lambda;  // the split flag
+    split += rd_node(x, y, log2 - 1, g) + rd_node(x + half, y, log2 - 1, g);
+    split += rd_node(x, y + half, log2 - 1, g) + rd_node(x + half, y + half, log2 - 1, g);
+    if (keep <= split) {
+      g.blocks.resize(mark);
+      g.blocks.push_back(b);
+      return keep;
+    }
+    return split;
   }
 
   // How far one disparity step moves a pixel at most (sampled on a grid, at
@@ -163,10 +206,17 @@ class GeometryBuilder {
     return b;
   }
 
-  // The largest distance (px) between where the decoder's affine map puts a
-  // pixel of the block and where its own depth puts it, over all targets.
-  double placement_error(const bs::Block& b, const Rect& r) const {
-    double worst = 0;
+  struct Evaluation {
+    double worst = 0;       // px
+    double distortion = 0;  // with rd: squared error the misplacement causes, per target
+  };
+
+  // How far the decoder's affine map puts the block's pixels from where
+  // their own depth puts them, over all targets: the largest distance and
+  // (weighted by what a misplaced pixel changes there) the squared error.
+  Evaluation evaluate(const bs::Block& b, const Rect& r) const {
+    Evaluation e;
+    double& worst = e.worst;
     for (const Target& t : targets_) {
       core::PlanarWarp w;
       const bool drawn = core::planar_warp(b, w_, h_, t.params, w);
@@ -175,15 +225,21 @@ class GeometryBuilder {
         for (int x = r.x0; x < r.x1; ++x) {
           const std::size_t i = index(x, y);
           if (std::isnan(t.x[i])) continue;  // behind this camera: never shown there
-          if (!drawn) return std::numeric_limits<double>::infinity();
+          if (!drawn) {
+            e.worst = e.distortion = std::numeric_limits<double>::infinity();
+            return e;
+          }
           const double du = (16.0 * x + 8 - double(w.anchor_x)) * kx,
                        dv = (16.0 * y + 8 - double(w.anchor_y)) * ky;
           const double px = (double(w.p0x) + double(w.span_xx) * du + double(w.span_yx) * dv) / 16.0;
           const double py = (double(w.p0y) + double(w.span_xy) * du + double(w.span_yy) * dv) / 16.0;
-          worst = std::max(worst, std::hypot(px - double(t.x[i]), py - double(t.y[i])));
+          const double ex = px - double(t.x[i]), ey = py - double(t.y[i]), e2 = ex * ex + ey * ey;
+          worst = std::max(worst, std::sqrt(e2));
+          if (s_.weight) e.distortion += double((*s_.weight)[i]) * e2;
         }
     }
-    return worst;
+    if (!targets_.empty()) e.distortion /= double(targets_.size());
+    return e;
   }
 
   const NodeGeometrySettings& s_;

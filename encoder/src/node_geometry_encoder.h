@@ -21,6 +21,15 @@ struct NodeGeometrySettings {
   // The coarsest plane precision whose one step moves no pixel by more than
   // this in any target (precision_shift).
   double disparity_step_px = 1.0 / 16;
+  // > 0: the partition by rate and distortion at this exchange rate (squared
+  // error per bit) instead of by threshold_px: a block stays whole unless its
+  // children's misplacement error (weighted per pixel by `weight`, see
+  // misplacement_weight()) plus their bits cost less, and never stays whole
+  // beyond rd_max_error_px.
+  double rd_lambda = 0;
+  const std::vector<float>* weight = nullptr;
+  double rd_block_bits = 10, rd_empty_bits = 1;
+  double rd_max_error_px = 4.0;
 };
 
 struct NodeGeometryStats {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "node_geometry_encoder.h"
+#include "quadtree.h"
 
 namespace mm::enc {
 namespace {
@@ -72,9 +73,18 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
   gs.max_block_log2 = settings.geometry_max_block_log2;
   gs.unit = geometry_unit(depth_of);
   gs.alpha = settings.alpha;
+  if (settings.rd_quadtree) {
+    gs.rd_lambda = settings.arc.rd_lambda;
+    gs.rd_max_error_px = settings.arc.rd_max_spread_px;
+  }
   std::vector<bs::NodeGeometry> geometry(keys.size());
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const SourceView view{&colors[k], &depths[k], source.camera(keys[k])};
+    std::vector<float> weight;
+    if (gs.rd_lambda > 0) {
+      weight = misplacement_weight(colors[k]);
+      gs.weight = &weight;
+    }
     NodeGeometryStats stats;
     bs::NodeGeometry fitted = encode_node_geometry(view, node_targets(source, keys, k), gs, stats);
     fitted.node_id = std::uint32_t(k);
