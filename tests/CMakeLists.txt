@@ -24,6 +24,7 @@ mm_add_test(input_reader_test SOURCES input_reader_test.cpp
 mm_add_test(metrics_test SOURCES metrics_test.cpp LIBS mm_analysis)
 mm_add_test(core_scene_test SOURCES core_scene_test.cpp LIBS mm_encoder mm_analysis_reference mm_decoder mm_scene)
 mm_add_test(decoder_core_test SOURCES decoder_core_test.cpp LIBS mm_core)
+mm_add_test(planar_block_test SOURCES planar_block_test.cpp LIBS mm_core)
 mm_add_test(bitstream_test SOURCES bitstream_test.cpp LIBS mm_bitstream mm_encoder mm_scene)
 mm_add_test(arith_coder_test SOURCES arith_coder_test.cpp LIBS mm_bitstream)
 mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common mm_analysis)
