@@ -8,6 +8,7 @@
 
 #include "mm/bitstream/stream.h"
 #include "mm/encoder/face_encoder.h"
+#include "node_geometry_encoder.h"
 #include "record_fields.h"
 
 namespace mm::enc {
@@ -125,6 +126,8 @@ struct LatticeWriter {
   const EncodeProgress& progress;
   std::vector<RgbImage> colors;
   std::vector<DepthImage> depths;
+  std::vector<bs::NodeGeometry> geometry;  // by node id, with planar_geometry
+  double unit = 1;
   std::size_t done = 0;
 
   void frame_written() {
@@ -150,6 +153,62 @@ struct LatticeWriter {
     frame_written();
   }
 
+  // Each node's geometry, judged in the cameras of the triangles it is a
+  // corner of: their other corners and their first view.
+  void write_geometry(const std::vector<Triangle>& triangles) {
+    std::vector<const DepthImage*> all;
+    for (const DepthImage& d : depths) all.push_back(&d);
+    unit = geometry_unit(all);
+    NodeGeometrySettings gs;
+    gs.threshold_px = settings.arc.threshold_px;
+    gs.max_block_log2 = settings.geometry_max_block_log2;
+    gs.unit = unit;
+    geometry.resize(node_of.size());
+    for (const auto& [pos, id] : node_of) {
+      std::vector<Camera> targets;
+      for (const Triangle& tri : triangles) {
+        bool corner = false;
+        for (int s = 0; s < 3; ++s) corner |= Position{tri.corner[s][0], tri.corner[s][1]} == pos;
+        if (!corner) continue;
+        for (int s = 0; s < 3; ++s)
+          if (Position{tri.corner[s][0], tri.corner[s][1]} != pos)
+            targets.push_back(source.camera(layout.at.at({tri.corner[s][0], tri.corner[s][1]})));
+        if (!tri.targets.empty()) targets.push_back(tri.targets.front().camera);
+      }
+      NodeGeometryStats gstats;
+      bs::NodeGeometry fitted = encode_node_geometry(
+          {&colors[id], &depths[id], source.camera(layout.at.at(pos))}, targets, gs, gstats);
+      fitted.node_id = id;
+      bs::write_geometry(fitted, std::uint32_t(source.width), std::uint32_t(source.height), &geometry[id]);
+      const std::size_t before = writer.size();
+      writer.geometry(geometry[id]);
+      stats.bytes_maps += writer.size() - before;
+      stats.blocks += geometry[id].blocks.size();
+    }
+  }
+
+  // The triangle as a planar face over its nodes' geometry, if every
+  // camera's params fit the syntax.
+  bool planar_face(const std::vector<SourceView>& sources, const Triangle& tri, bs::Face& face,
+                   std::vector<std::vector<bs::ProjectiveParams>>& frames) const {
+    face.source_count = 3;
+    face.motion_model = bs::kMotionModelPlanar;
+    face.max_block_log2 = 0;
+    for (int s = 0; s < 3; ++s)
+      for (int j = 0; j < 3; ++j)
+        if (!planar_params(sources[std::size_t(s)].camera, sources[std::size_t(j)].camera, unit,
+                           face.endpoints[std::size_t(s)][std::size_t(j)]))
+          return false;
+    for (const FaceTarget& t : tri.targets) {
+      std::vector<bs::ProjectiveParams> params(3);
+      for (int s = 0; s < 3; ++s)
+        if (!planar_params(sources[std::size_t(s)].camera, t.camera, unit, params[std::size_t(s)]))
+          return false;
+      frames.push_back(std::move(params));
+    }
+    return true;
+  }
+
   void write_triangle(const Triangle& tri, std::uint32_t face_id) {
     std::vector<SourceView> sources;
     std::uint32_t ids[3];
@@ -157,6 +216,21 @@ struct LatticeWriter {
       const Position corner{tri.corner[s][0], tri.corner[s][1]};
       ids[s] = node_of.at(corner);
       sources.push_back({&colors[ids[s]], &depths[ids[s]], source.camera(layout.at.at(corner))});
+    }
+    bs::Face planar;
+    std::vector<std::vector<bs::ProjectiveParams>> planar_frames;
+    if (!geometry.empty() && planar_face(sources, tri, planar, planar_frames)) {
+      planar.face_id = face_id;
+      planar.node_ids = {ids[0], ids[1], ids[2]};
+      const std::size_t before = writer.size();
+      writer.face(planar, settings.zstd_level);
+      stats.bytes_maps += writer.size() - before;
+      for (std::size_t i = 0; i < tri.frames.size(); ++i) {
+        writer.frame(bs::face_frame(std::uint32_t(tri.frames[i]), face_id, tri.targets[i].t, planar_frames[i],
+                                    tri.targets[i].t2));
+        frame_written();
+      }
+      return;
     }
     const FaceEncoding enc = encode_projective_face(sources, tri.targets, settings.arc);
     bs::Face face = enc.face;
@@ -198,10 +272,11 @@ std::vector<std::uint8_t> encode_lattice(const FrameSource& source, const Lattic
   // and its frames.
   bs::StreamWriter writer(
       sequence_header(source, settings.fps_num, settings.fps_den, node_of.size(), triangles.size()));
-  LatticeWriter out{source, settings, layout, node_of, writer, stats, progress, {}, {}};
+  LatticeWriter out{source, settings, layout, node_of, writer, stats, progress, {}, {}, {}, 1.0, 0};
   out.colors.resize(node_of.size());
   out.depths.resize(node_of.size());
   for (const auto& [pos, id] : node_of) out.write_node(pos, id);
+  if (settings.planar_geometry) out.write_geometry(triangles);
   for (std::size_t k = 0; k < triangles.size(); ++k) out.write_triangle(triangles[k], std::uint32_t(k));
   std::vector<std::uint8_t> bytes = writer.finish();
   stats.nodes = node_of.size();

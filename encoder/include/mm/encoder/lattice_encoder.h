@@ -21,6 +21,11 @@ struct LatticeSettings {
     return a;
   }();
   KeyframeSettings keyframe;
+  // Bitstream 2.0: one geometry per node (GEOM) shared by its triangles,
+  // which draw it with each view's exact params (motion_model 2); otherwise
+  // every triangle codes its own blocks (motion_model 1).
+  bool planar_geometry = true;
+  int geometry_max_block_log2 = 7;
   std::uint32_t fps_num = 30, fps_den = 1;
   int zstd_level = 19;
 };
