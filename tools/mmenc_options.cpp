@@ -11,7 +11,7 @@ namespace {
 // The options as typed, before they become SequenceSettings.
 struct Raw {
   std::string fps_text = "30", keyint_text = "auto", motion = "planar", quadtree = "threshold";
-  int quality = 80, speed = 6, max_block = 32, max_keyint = 64;
+  int quality = 80, speed = 6, max_block = 32, geometry_block = 128, max_keyint = 64;
   double psnr_target = 35.0, psnr_drop = 4.0, threshold = 1.0, quadratic_tolerance = 0.25;
   double patch_lambda = 1.0, map_lambda = 1.0;
   bool lossless = false, nearest = false, no_quadratic = false, patches = false, patch_any_tile = false;
@@ -43,10 +43,17 @@ void add_placement_options(CLI::App& app, MmencOptions& o, Raw& r) {
 }
 
 void add_block_and_keyframe_options(CLI::App& app, MmencOptions& o, Raw& r) {
-  app.add_option("--threshold", r.threshold, "Quadtree threshold: largest offset spread in a block, px")
+  app.add_option("--threshold", r.threshold,
+                 "Quadtree threshold, px: with --motion planar the largest distance of a pixel from its "
+                 "exact position in any camera its keyframe serves; otherwise the largest offset spread "
+                 "in a block")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
-  app.add_option("--max-block", r.max_block, "Largest block side (power of two, 1..256)")
+  app.add_option("--max-block", r.max_block,
+                 "Largest block side of the per-arc block lists (power of two, 1..256)")
+      ->capture_default_str();
+  app.add_option("--geometry-block", r.geometry_block,
+                 "Largest block side of a keyframe's geometry with --motion planar (power of two, 1..256)")
       ->capture_default_str();
   app.add_flag("--lossless", r.lossless, "Lossless keyframes (MED prediction + zstd)");
   app.add_option("--quality", r.quality, "Lossy keyframe quality, 0..100 (AV1 intra)")
@@ -152,6 +159,8 @@ void fill_settings(const Raw& r, mm::enc::SequenceSettings& settings) {
                                                                          : 0;
   settings.arc.max_block_log2 = 0;
   while ((1 << settings.arc.max_block_log2) < r.max_block) ++settings.arc.max_block_log2;
+  settings.geometry_max_block_log2 = 0;
+  while ((1 << settings.geometry_max_block_log2) < r.geometry_block) ++settings.geometry_max_block_log2;
   settings.keyframe.lossless = r.lossless;
   settings.keyframe.quality = r.quality;
   settings.keyframe.speed = r.speed;
@@ -179,6 +188,10 @@ std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& opti
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  if (r.geometry_block < 1 || r.geometry_block > 256 || (r.geometry_block & (r.geometry_block - 1))) {
+    std::fprintf(stderr, "mmenc: --geometry-block %d is not a power of two in 1..256\n", r.geometry_block);
+    return 2;
   }
   if (r.max_block < 1 || r.max_block > 256 || (r.max_block & (r.max_block - 1))) {
     std::fprintf(stderr, "mmenc: --max-block %d is not a power of two in 1..256\n", r.max_block);
