@@ -115,8 +115,9 @@ void report_decoder_memory(const Options& o, const std::string& size, const std:
 void EncoderSpeed::add(const testing::MuseumArc& arc) {
   enc::ArcSettings settings;  // 1 px, as mmenc by default
   settings.motion_model = kMotionModel;
-  arc_ms_ +=
-      median_timing(reps_, [&] { enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings); }).wall_ms;
+  arc_ms_ += median_timing(reps_, [&] {
+               enc::encode_planar_arc(arc.a(), arc.b(), arc.inbetween(), settings);
+             }).wall_ms;
   enc::KeyframeSettings key;  // quality 80, speed 6: mmenc's defaults
   key.lossless = false;
   for (const RgbImage* img : {&arc.frames.front().color, &arc.frames.back().color})
@@ -242,7 +243,8 @@ void print_method(const Options& o) {
       "two frames, writes one;\nvectorised loop), with the caches flushed before each run (x floor uses "
       "this); also shown: the same pass with the frames in cache.\n");
   std::printf(
-      "mm rows: encode_arc with motion_model %d (auto); decode = mm::core::synthesize of every "
+      "mm rows: encode_planar_arc (bitstream 2.0: each keyframe's planar geometry, motion_model 2; t "
+      "from encode_arc with motion_model %d); decode = mm::core::synthesize of every "
       "in-between, steady state (scratch\nreused); bilinear is the sub-pixel mode.\n",
       kMotionModel);
 }

@@ -159,13 +159,14 @@ std::vector<Measurement> measure_codec(const testing::MuseumArc& arc, const std:
   settings.threshold_px = threshold;
   settings.motion_model = kMotionModel;
   const auto t0 = Clock::now();
-  const enc::ArcEncoding encoding = enc::encode_arc(arc.a(), arc.b(), arc.inbetween(), settings);
+  const enc::ArcEncoding encoding = enc::encode_planar_arc(arc.a(), arc.b(), arc.inbetween(), settings);
   const double encode_ms = ms_since(t0);
   t = encoding.t;
   Decoding d{encoding, {&arc.frames.front().color, &arc.frames.back().color}, {}};
   for (std::size_t k = 0; k < encoding.t.size(); ++k)
     d.params.push_back(core::face_params(
-        encoding.face, encoding.t[k], encoding.face.motion_model == 1 ? &encoding.projective[k] : nullptr));
+        encoding.face, encoding.t[k],
+        bs::uses_projective_params(encoding.face.motion_model) ? &encoding.projective[k] : nullptr));
   std::vector<Measurement> rows;
   for (const core::Resampling mode : {core::Resampling::nearest, core::Resampling::bilinear}) {
     std::vector<RgbImage> one_thread;

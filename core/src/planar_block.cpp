@@ -1,6 +1,10 @@
 #include "mm/core/planar_block.h"
 
 #include <algorithm>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "mm/bitstream/node_geometry.h"
 
@@ -165,49 +169,116 @@ void inside_range(std::int64_t v, std::int64_t step, std::int64_t lo, std::int64
   last = std::min(last, b);
 }
 
+namespace {
+
+#if defined(__SSE2__)
+// One bilinear pixel from the four neighbours' first three bytes, in 16-bit
+// lanes (the sum is at most 256 * 255 + 128, as in block_mover's rows). Each
+// load takes 4 bytes, so the caller keeps the pointers one byte clear of the
+// image's end.
+inline void bilinear_pixel_sse2(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b,
+                                const std::uint8_t* c, const std::uint8_t* d, int w00, int w10, int w01,
+                                int w11) {
+  const __m128i zero = _mm_setzero_si128();
+  auto load = [&](const std::uint8_t* p) {
+    std::int32_t v;
+    std::memcpy(&v, p, 4);
+    return _mm_unpacklo_epi8(_mm_cvtsi32_si128(v), zero);
+  };
+  const __m128i sum =
+      _mm_add_epi16(_mm_add_epi16(_mm_mullo_epi16(load(a), _mm_set1_epi16(std::int16_t(w00))),
+                                  _mm_mullo_epi16(load(b), _mm_set1_epi16(std::int16_t(w10)))),
+                    _mm_add_epi16(_mm_mullo_epi16(load(c), _mm_set1_epi16(std::int16_t(w01))),
+                                  _mm_mullo_epi16(load(d), _mm_set1_epi16(std::int16_t(w11)))));
+  const __m128i v = _mm_packus_epi16(_mm_srli_epi16(_mm_add_epi16(sum, _mm_set1_epi16(128)), 8), zero);
+  const std::int32_t px = _mm_cvtsi128_si32(v);
+  o[0] = std::uint8_t(px);
+  o[1] = std::uint8_t(px >> 8);
+  o[2] = std::uint8_t(px >> 16);
+}
+#endif
+
+inline void bilinear_pixel(std::uint8_t* o, const std::uint8_t* a, const std::uint8_t* b,
+                           const std::uint8_t* c, const std::uint8_t* d, int fx, int fy) {
+  const int w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
+  for (int k = 0; k < 3; ++k)
+    o[k] = std::uint8_t((w00 * a[k] + w10 * b[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
+}
+
+// The row's bilinear samples, from source position (sx, sy) stepping by
+// (dx, dy) per pixel, all in 2^-20 px, into n pixels at o.
+void bilinear_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy,
+                  std::int64_t n, const RgbImage& src) {
+  const int w = src.width, h = src.height;
+  const std::size_t stride = 3 * std::size_t(w);
+  // The 1/16 px position minus half a pixel: between pixel (ix, iy) and its
+  // right and lower neighbours, clamped to the image.
+  const auto tx_of = [](std::int64_t v) { return (v - (std::int64_t(1) << 19)) >> 16; };
+  // Positions are linear along the row, so its ends bound every sample:
+  // where all four neighbours of every sample are inside the image (and the
+  // 4-byte loads stay clear of its last byte), no clamping is needed.
+  const std::int64_t tx0 = tx_of(sx), tx1 = tx_of(sx + (n - 1) * dx);
+  const std::int64_t ty0 = tx_of(sy), ty1 = tx_of(sy + (n - 1) * dy);
+  const bool interior = std::min(tx0, tx1) >= 0 && (std::max(tx0, tx1) >> 4) + 1 <= w - 1 &&
+                        std::min(ty0, ty1) >= 0 && (std::max(ty0, ty1) >> 4) + 1 <= h - 2;
+  if (interior) {
+    const std::uint8_t* base = src.pixels.data();
+    for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+      const std::int64_t tx = tx_of(sx), ty = tx_of(sy);
+      const int fx = int(tx & 15), fy = int(ty & 15);
+      const std::uint8_t* a = base + std::size_t(ty >> 4) * stride + 3 * std::size_t(tx >> 4);
+#if defined(__SSE2__)
+      const int w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
+      bilinear_pixel_sse2(o, a, a + 3, a + stride, a + stride + 3, w00, w10, w01, w11);
+#else
+      bilinear_pixel(o, a, a + 3, a + stride, a + stride + 3, fx, fy);
+#endif
+    }
+    return;
+  }
+  for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+    const std::int64_t tx = tx_of(sx), ty = tx_of(sy);
+    const int fx = int(tx & 15), fy = int(ty & 15);
+    const int ix = int(tx >> 4), iy = int(ty >> 4);
+    const int x0 = std::clamp(ix, 0, w - 1), x1 = std::clamp(ix + 1, 0, w - 1);
+    const int y0 = std::clamp(iy, 0, h - 1), y1 = std::clamp(iy + 1, 0, h - 1);
+    bilinear_pixel(o, src.at(x0, y0), src.at(x1, y0), src.at(x0, y1), src.at(x1, y1), fx, fy);
+  }
+}
+
+void nearest_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy,
+                 std::int64_t n, const RgbImage& src) {
+  for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+    const std::uint8_t* s = src.at(int(sx >> kSourcePositionBits), int(sy >> kSourcePositionBits));
+    o[0] = s[0];
+    o[1] = s[1];
+    o[2] = s[2];
+  }
+}
+
+}  // namespace
+
 void draw_warped(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
   const PlanarPlacement& q = p.planar;
-  const int w = src.width, h = src.height;
   for (int y = y_lo; y < y_hi; ++y) {
     const std::int64_t row = y - p.y0;
     const std::int64_t sx0 = q.sx + row * q.sx_step_y, sy0 = q.sy + row * q.sy_step_y;
-    const std::int64_t label0 = q.label + row * q.label_step_y;
     std::int64_t first = 0, last = p.x1 - p.x0;
     inside_range(sx0, q.sx_step_x, q.src_x0, q.src_x1, first, last);
     inside_range(sy0, q.sy_step_x, q.src_y0, q.src_y1, first, last);
     if (first >= last) continue;
-    std::int64_t sx = sx0 + first * q.sx_step_x, sy = sy0 + first * q.sy_step_x;
-    std::int64_t label = label0 + first * q.label_step_x;
     const std::size_t i0 = layer.at(p.x0 + int(first), y);
-    for (std::int64_t k = first; k < last;
-         ++k, sx += q.sx_step_x, sy += q.sy_step_x, label += q.label_step_x) {
-      const std::size_t i = i0 + std::size_t(k - first);
-      std::uint8_t* o = layer.rgb + 3 * i;
-      if (p.bilinear) {
-        // The sample's position minus half a pixel, in 1/16 px: between
-        // pixel (ix, iy) and its right and lower neighbours, clamped to the
-        // image.
-        const std::int64_t tx = (sx - (std::int64_t(1) << 19)) >> 16,
-                           ty = (sy - (std::int64_t(1) << 19)) >> 16;
-        const int fx = int(tx & 15), fy = int(ty & 15);
-        const int ix = int(tx >> 4), iy = int(ty >> 4);
-        const int x0 = std::clamp(ix, 0, w - 1), x1 = std::clamp(ix + 1, 0, w - 1);
-        const int y0 = std::clamp(iy, 0, h - 1), y1 = std::clamp(iy + 1, 0, h - 1);
-        const std::uint8_t *a = src.at(x0, y0), *bb = src.at(x1, y0), *c = src.at(x0, y1),
-                           *d = src.at(x1, y1);
-        const int w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
-        for (int k3 = 0; k3 < 3; ++k3)
-          o[k3] = std::uint8_t((w00 * a[k3] + w10 * bb[k3] + w01 * c[k3] + w11 * d[k3] + 128) >> 8);
-      } else {
-        const std::uint8_t* s = src.at(int(sx >> kSourcePositionBits), int(sy >> kSourcePositionBits));
-        o[0] = s[0];
-        o[1] = s[1];
-        o[2] = s[2];
-      }
+    const std::int64_t sx = sx0 + first * q.sx_step_x, sy = sy0 + first * q.sy_step_x, n = last - first;
+    if (p.bilinear)
+      bilinear_row(layer.rgb + 3 * i0, sx, sy, q.sx_step_x, q.sy_step_x, n, src);
+    else
+      nearest_row(layer.rgb + 3 * i0, sx, sy, q.sx_step_x, q.sy_step_x, n, src);
+    std::int64_t label = q.label + row * q.label_step_y + first * q.label_step_x;
+    for (std::int64_t k = 0; k < n; ++k, label += q.label_step_x) {
       const std::int64_t l = label >> 24;
-      layer.label[i] = std::uint16_t(l < 0 ? 0 : (l > 65535 ? 65535 : l));
-      layer.covered[i] = 1;
+      layer.label[i0 + std::size_t(k)] = std::uint16_t(l < 0 ? 0 : (l > 65535 ? 65535 : l));
     }
+    std::memset(layer.covered + i0, 1, std::size_t(n));
   }
 }
 

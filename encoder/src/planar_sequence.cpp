@@ -24,10 +24,10 @@ std::vector<Camera> node_targets(const FrameSource& source, const std::vector<st
   return targets;
 }
 
-// The arc's face as motion_model 2, if every camera's params fit the syntax.
-bool planar_face(const FrameSource& source, const std::vector<std::size_t>& keys, std::size_t k, double unit,
-                 const std::vector<bs::NodeGeometry>& geometry, ArcEncoding& arc) {
-  const Camera cams[2] = {source.camera(keys[k]), source.camera(keys[k + 1])};
+// The arc from cams[0] to cams[1] as a motion_model 2 face drawing the two
+// geometries, if every camera's params fit the syntax.
+bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, double unit,
+                 const bs::NodeGeometry& geometry_a, const bs::NodeGeometry& geometry_b, ArcEncoding& arc) {
   bs::Face face = arc.face;
   face.motion_model = bs::kMotionModelPlanar;
   face.source_count = 2;
@@ -37,15 +37,15 @@ bool planar_face(const FrameSource& source, const std::vector<std::size_t>& keys
       if (!planar_params(cams[s], cams[j], unit, face.endpoints[std::size_t(s)][std::size_t(j)]))
         return false;
   std::vector<std::vector<bs::ProjectiveParams>> frames;
-  for (std::size_t f = keys[k] + 1; f < keys[k + 1]; ++f) {
+  for (const Camera& cam : inbetween) {
     std::vector<bs::ProjectiveParams> params(2);
     for (int s = 0; s < 2; ++s)
-      if (!planar_params(cams[s], source.camera(f), unit, params[std::size_t(s)])) return false;
+      if (!planar_params(cams[s], cam, unit, params[std::size_t(s)])) return false;
     frames.push_back(std::move(params));
   }
   face.blocks.clear();
   for (std::uint8_t s = 0; s < 2; ++s)
-    for (bs::Block b : geometry[k + s].blocks) {
+    for (bs::Block b : (s == 0 ? geometry_a : geometry_b).blocks) {
       b.source = s;
       face.blocks.push_back(b);
     }
@@ -94,9 +94,43 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
   }
   // A still arc keeps its face without blocks (a copy of its first node);
   // an arc whose cameras the params cannot express keeps its own blocks.
-  for (std::size_t k = 0; k < plan.arcs.size(); ++k)
-    if (!plan.arcs[k].stats.still) planar_face(source, keys, k, gs.unit, geometry, plan.arcs[k]);
+  for (std::size_t k = 0; k < plan.arcs.size(); ++k) {
+    if (plan.arcs[k].stats.still) continue;
+    const Camera cams[2] = {source.camera(keys[k]), source.camera(keys[k + 1])};
+    std::vector<Camera> inbetween;
+    for (std::size_t f = keys[k] + 1; f < keys[k + 1]; ++f) inbetween.push_back(source.camera(f));
+    planar_face(cams, inbetween, gs.unit, geometry[k], geometry[k + 1], plan.arcs[k]);
+  }
   return geometry;
+}
+
+ArcEncoding encode_planar_arc(const SourceView& a, const SourceView& b, const std::vector<Camera>& inbetween,
+                              const ArcSettings& settings, int geometry_max_block_log2,
+                              std::vector<bs::NodeGeometry>* geometry) {
+  ArcEncoding arc = encode_arc(a, b, inbetween, settings);
+  if (arc.stats.still) return arc;
+  NodeGeometrySettings gs;
+  gs.threshold_px = settings.threshold_px;
+  gs.max_block_log2 = geometry_max_block_log2;
+  gs.unit = geometry_unit({a.depth, b.depth});
+  std::vector<bs::NodeGeometry> coded(2);
+  const SourceView* views[2] = {&a, &b};
+  for (int s = 0; s < 2; ++s) {
+    std::vector<Camera> targets = {views[1 - s]->camera};
+    if (!inbetween.empty()) targets.push_back(inbetween[inbetween.size() / 2]);
+    NodeGeometryStats stats;
+    bs::NodeGeometry fitted = encode_node_geometry(*views[s], targets, gs, stats);
+    fitted.node_id = std::uint32_t(s);
+    bs::write_geometry(fitted, std::uint32_t(a.depth->width), std::uint32_t(a.depth->height),
+                       &coded[std::size_t(s)]);
+  }
+  const Camera cams[2] = {a.camera, b.camera};
+  if (planar_face(cams, inbetween, gs.unit, coded[0], coded[1], arc)) {
+    arc.stats.blocks[0] = coded[0].blocks.size();
+    arc.stats.blocks[1] = coded[1].blocks.size();
+  }
+  if (geometry) *geometry = std::move(coded);
+  return arc;
 }
 
 }  // namespace mm::enc

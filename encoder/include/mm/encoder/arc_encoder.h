@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mm/bitstream/node_geometry.h"
 #include "mm/bitstream/syntax.h"
 #include "mm/encoder/source.h"
 
@@ -58,5 +59,15 @@ struct ArcEncoding {
 
 ArcEncoding encode_arc(const SourceView& a, const SourceView& b, const std::vector<Camera>& inbetween,
                        const ArcSettings& settings);
+
+// The same arc on bitstream 2.0's geometry: each keyframe's planar blocks
+// (judged in the other keyframe's camera and the middle in-between's, to
+// settings.threshold_px, largest block 1 << geometry_max_block_log2) drawn
+// by a motion_model 2 face with every in-between's exact params. The face's
+// blocks are both geometries as a decoder reads them (source 0, then 1);
+// `geometry`, if given, receives the two GEOMs. t as encode_arc gives it.
+ArcEncoding encode_planar_arc(const SourceView& a, const SourceView& b, const std::vector<Camera>& inbetween,
+                              const ArcSettings& settings, int geometry_max_block_log2 = 7,
+                              std::vector<bs::NodeGeometry>* geometry = nullptr);
 
 }  // namespace mm::enc
