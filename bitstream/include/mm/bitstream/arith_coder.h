@@ -78,35 +78,14 @@ class ArithDecoder {
   int bit(ArithContext& c) {
     if (failed_) return 0;
     // (Range >> 15) * P < 2^17 * 2^15: no overflow, and < Range since P < 32768.
-    const std::uint32_t bound = (range_ >> kArithProbBits) * c.p;
-    int b;
-    if (code_ < bound) {
-      range_ = bound;
-      b = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      b = 1;
-    }
+    const int b = decide((range_ >> kArithProbBits) * c.p);
     arith_detail::update(c, b);
-    normalise();
     return b;
   }
 
   int bypass() {
     if (failed_) return 0;
-    const std::uint32_t bound = (range_ >> kArithProbBits) * (kArithProbOne / 2);
-    int b;
-    if (code_ < bound) {
-      range_ = bound;
-      b = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      b = 1;
-    }
-    normalise();
-    return b;
+    return decide((range_ >> kArithProbBits) * (kArithProbOne / 2));
   }
 
   // n <= 24 bypass bits, most significant first.
@@ -149,6 +128,20 @@ class ArithDecoder {
   }
 
   // Code < Range < 2^24 here, so neither shift loses a bit.
+  // The decision against `bound`, then renormalisation.
+  int decide(std::uint32_t bound) {
+    int b = 1;
+    if (code_ < bound) {
+      range_ = bound;
+      b = 0;
+    } else {
+      code_ -= bound;
+      range_ -= bound;
+    }
+    normalise();
+    return b;
+  }
+
   void normalise() {
     while (range_ < kArithTop) {
       range_ <<= 8;
