@@ -4,23 +4,30 @@
 // suite then holds to them on every build.
 //   mm_conformance_gen OUT_DIR   (OUT_DIR/streams, OUT_DIR/md5, OUT_DIR/invalid)
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "geometry_contexts.h"  // bitstream/src: the GEOM coder's contexts, for crafted payloads
 #include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/alpha_mask.h"
+#include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
 #include "mm/bitstream/stream.h"
+#include "mm/core/frame_params.h"
 #include "mm/encoder/face_encoder.h"
 #include "mm/encoder/keyframe_encoder.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"
+#include "node_geometry_encoder.h"  // encoder/src: geometry fitted to a rendered depth
+#include "planar_fate.h"
 
 namespace {
 
@@ -489,6 +496,667 @@ void write_lattice_stream(Suite& suite) {
               w.finish());
 }
 
+// --- Bitstream 2.0: node geometry (GEOM chunks) and planar faces
+// (motion_model 2), whose blocks are their nodes' geometry.
+
+using mm::bs::NodeGeometry;
+using mm::bs::ProjectiveParams;
+using mm::conformance::PlanarFate;
+
+constexpr std::int32_t kGradMax = mm::bs::kMaxGradient;
+
+// Params that take a source point (x, y) (px) with disparity d to
+// (sx x + tx + ex d / 2^32, sy y + ty + ey d / 2^32) / (1 + ez d / 2^32) px:
+// a scale, a shift and an epipole.
+ProjectiveParams planar_view(double sx, double sy, double tx, double ty, std::int64_t ex = 0,
+                             std::int64_t ey = 0, std::int64_t ez = 0) {
+  ProjectiveParams p = mm::bs::identity_projective();
+  const double one = double(std::int64_t(1) << mm::bs::kProjectiveFracBits);
+  p.m[0] = std::llround(sx * one);
+  p.m[4] = std::llround(sy * one);
+  p.m[2] = std::llround(tx * one);
+  p.m[5] = std::llround(ty * one);
+  p.e[0] = ex;
+  p.e[1] = ey;
+  p.e[2] = ez;
+  return p;
+}
+
+mm::bs::Block plane(int x, int y, int log2, std::uint16_t disparity, std::int32_t gx = 0, std::int32_t gy = 0) {
+  mm::bs::Block b;
+  b.x = std::uint16_t(x);
+  b.y = std::uint16_t(y);
+  b.size_log2 = std::uint8_t(log2);
+  b.disparity = b.parallax = disparity;
+  b.gradient_x = gx;
+  b.gradient_y = gy;
+  return b;
+}
+
+NodeGeometry geometry_of(int max_block_log2, int precision_shift, std::vector<mm::bs::Block> blocks) {
+  NodeGeometry g;
+  g.max_block_log2 = std::uint8_t(max_block_log2);
+  g.precision_shift = std::uint8_t(precision_shift);
+  g.blocks = std::move(blocks);
+  return g;
+}
+
+// A keyframe with texture in both directions (so resampling shows), its
+// colours shifted per node.
+mm::RgbImage texture(int w, int h, int seed) {
+  mm::RgbImage img(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      std::uint8_t* p = img.at(x, y);
+      p[0] = std::uint8_t(x * 255 / std::max(w - 1, 1) ^ (seed * 73));
+      p[1] = std::uint8_t(y * 255 / std::max(h - 1, 1) + seed * 41);
+      p[2] = std::uint8_t(((x / 2 + y / 2) % 2) * 160 + (x * y + seed * 29) % 64);
+    }
+  return img;
+}
+
+// A hand-made 2.0 stream: nodes with keyframes and geometry, one planar face
+// and its frames. Frame 0 shows node 0, frames 1..k the face's views, then
+// the other nodes.
+struct PlanarSpec {
+  std::uint32_t width = 16, height = 16;
+  std::vector<NodeGeometry> geometry;  // node i's GEOM (node_id set to i)
+  std::vector<mm::RgbImage> images;    // node i's keyframe; a texture where missing
+  mm::bs::Face face;                   // node_ids, resampling, endpoints
+  std::vector<mm::bs::FrameRecord> views;  // t, t2, projective; frame_index set here
+  // Invalid streams: writes what goes before (true) and after (false) node
+  // i's NODE instead of its GEOM after it.
+  std::function<void(mm::bs::StreamWriter&, std::uint32_t, bool)> geometry_hook;
+  Bytes face_payload;  // when not empty, the FACE chunk's payload as it is
+};
+
+mm::bs::FrameRecord view(std::uint32_t t, std::vector<ProjectiveParams> params = {}, std::uint32_t t2 = 0) {
+  return mm::bs::face_frame(0, 0, t, std::move(params), t2);
+}
+
+Bytes planar_stream(const PlanarSpec& s) {
+  const auto nodes = std::uint32_t(s.geometry.size());
+  const auto views = std::uint32_t(s.views.size());
+  mm::bs::SequenceHeader h;
+  h.width = s.width;
+  h.height = s.height;
+  h.frame_count = nodes + views;
+  h.node_count = nodes;
+  h.face_count = 1;
+  const auto frame_of = [&](std::uint32_t node) { return node == 0 ? 0 : views + node; };
+  mm::bs::StreamWriter w(h);
+  for (std::uint32_t i = 0; i < nodes; ++i) {
+    if (s.geometry_hook) s.geometry_hook(w, i, true);
+    const mm::RgbImage img = i < s.images.size() ? s.images[i] : texture(int(s.width), int(s.height), int(i));
+    w.node(node_of(i, frame_of(i), img, true));
+    if (s.geometry_hook) {
+      s.geometry_hook(w, i, false);
+    } else {
+      NodeGeometry g = s.geometry[i];
+      g.node_id = i;
+      w.geometry(g);
+    }
+  }
+  mm::bs::Face face = s.face;
+  face.motion_model = mm::bs::kMotionModelPlanar;
+  face.max_block_log2 = 0;
+  if (s.face_payload.empty())
+    w.face(face);
+  else
+    w.record("FACE", face.face_id, s.face_payload);
+  w.frame(mm::bs::node_frame(0, 0));
+  for (std::uint32_t k = 0; k < views; ++k) {
+    mm::bs::FrameRecord f = s.views[k];
+    f.frame_index = 1 + k;
+    w.frame(f);
+  }
+  for (std::uint32_t i = 1; i < nodes; ++i) w.frame(mm::bs::node_frame(frame_of(i), i));
+  return w.finish();
+}
+
+// A planar FACE payload as StreamWriter::face writes it, for invalid
+// streams to change.
+Bytes planar_face_payload(const mm::bs::Face& f) {
+  mm::bs::ByteWriter w;
+  w.u32(f.face_id);
+  w.u8(f.source_count);
+  for (int s = 0; s < f.source_count; ++s) w.u32(f.node_ids[std::size_t(s)]);
+  w.u8(f.motion_model);
+  w.u8(f.resampling);
+  w.u8(f.max_block_log2);
+  for (int s = 0; s < f.source_count; ++s)
+    for (int j = 0; j < f.source_count; ++j) {
+      const ProjectiveParams& p = f.endpoints[std::size_t(s)][std::size_t(j)];
+      for (std::int64_t v : p.m) w.u64(std::uint64_t(v));
+      for (std::int64_t v : p.e) w.u64(std::uint64_t(v));
+    }
+  return std::move(w.data());
+}
+
+// What becomes of every block of the spec's face in each of its views, as
+// the decoder reads the geometry back.
+std::set<PlanarFate> fates_of(const PlanarSpec& s) {
+  std::set<PlanarFate> fates;
+  mm::bs::Face face = s.face;
+  face.motion_model = mm::bs::kMotionModelPlanar;
+  for (const mm::bs::FrameRecord& v : s.views) {
+    const mm::core::FrameParams fp =
+        mm::core::face_params(face, v.t, v.projective.empty() ? nullptr : &v.projective, v.t2);
+    for (int src = 0; src < s.face.source_count; ++src) {
+      NodeGeometry g;
+      mm::bs::write_geometry(s.geometry[s.face.node_ids[std::size_t(src)]], s.width, s.height, &g);
+      for (const mm::bs::Block& b : g.blocks)
+        fates.insert(mm::conformance::planar_fate(b, int(s.width), int(s.height), fp.sources[src].projective));
+    }
+  }
+  return fates;
+}
+
+void require_fates(const std::string& name, const PlanarSpec& s, std::initializer_list<PlanarFate> want) {
+  const std::set<PlanarFate> fates = fates_of(s);
+  // MM_CONFORMANCE_FATES=1: list them (to design a stream).
+  if (std::getenv("MM_CONFORMANCE_FATES"))
+    for (PlanarFate f : fates) std::printf("    %s: %s\n", name.c_str(), mm::conformance::fate_name(f));
+  for (PlanarFate f : want)
+    if (!fates.count(f)) throw std::runtime_error(name + ": no block is " + mm::conformance::fate_name(f));
+}
+
+// A stream's GEOM chunks, one line each, for the generator's log.
+void print_geometry(const Bytes& bytes) {
+  mm::bs::StreamMap map;
+  std::string error;
+  if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) throw std::runtime_error(error);
+  for (const auto& c : map.geometries) {
+    if (!c.payload) continue;
+    NodeGeometry g;
+    if (!mm::bs::read_geometry(c, map.header, g, error)) throw std::runtime_error(error);
+    int per_size[mm::bs::kMaxBlockLog2 + 1] = {};
+    for (const auto& b : g.blocks) ++per_size[b.size_log2];
+    std::string sizes;
+    for (int l = 0; l <= mm::bs::kMaxBlockLog2; ++l) {
+      char part[32];
+      std::snprintf(part, sizeof part, " %d of %d", per_size[l], 1 << l);
+      if (per_size[l]) sizes += part;
+    }
+    std::printf("    GEOM node %u: %u bytes, max_block_log2 %d, precision_shift %d, blocks:%s\n", g.node_id,
+                c.size, g.max_block_log2, g.precision_shift, sizes.c_str());
+  }
+}
+
+// The encoder's 2.0 streams: geometry fitted per keyframe, planar faces.
+void write_encoded_geometry_streams(Suite& suite) {
+  using mm::scene::PathKind;
+  const auto planar = [](std::function<void(mm::enc::SequenceSettings&)> tune) {
+    return [tune](mm::enc::SequenceSettings& s) {
+      s.planar_geometry = true;
+      tune(s);
+    };
+  };
+  const auto valid = [&suite](const std::string& name, const std::string& description, const Bytes& b) {
+    if (b[8] != mm::bs::kVersionMajorGeometry) throw std::runtime_error(name + ": not a version 2 stream");
+    suite.valid(name, description, b);
+    print_geometry(b);
+  };
+  const Rendered orbit = render(PathKind::orbit, 30, 9, 64, 48);
+  valid("planar_orbit_lossless",
+        "2.0: node geometry (GEOM) and planar faces (motion_model 2) on an orbit; lossless keyframes; "
+        "bilinear",
+        encode(orbit, planar([](auto& s) {
+                 s.keyint = 8;
+                 s.keyframe.lossless = true;
+               })));
+  const Rendered walk = render(PathKind::walk, 40, 17, 80, 48);
+  valid("planar_walk_av1", "2.0: planar faces on a curved walk with pitch; AV1 keyframes",
+        encode(walk, planar([](auto& s) {
+                 s.keyint = 8;
+                 s.keyframe.lossless = false;
+                 s.keyframe.quality = 40;
+               })));
+  const Rendered odd_walk = render(PathKind::walk, 40, 9, 61, 37);
+  valid("planar_nearest_odd",
+        "2.0: 61x37 (no block size divides it: clipped roots and blocks), planar faces with nearest-pixel "
+        "resampling; AV1 keyframes",
+        encode(odd_walk, planar([](auto& s) {
+                 s.keyint = 8;
+                 s.keyframe.lossless = false;
+                 s.keyframe.quality = 60;
+                 s.bilinear = false;
+               })));
+  const Rendered sprite = render(PathKind::orbit, 20, 9, 64, 48, {}, true);
+  valid("alpha_planar_sprite",
+        "2.0 with alpha: a sprite's geometry holds only the object (absent leaves, present_flag 0); "
+        "planar faces, holes transparent; lossless keyframes",
+        encode(sprite, planar([](auto& s) {
+                 s.keyint = 8;
+                 s.keyframe.lossless = true;
+                 s.alpha = true;
+               })));
+  const Rendered still = render(PathKind::still, 5, 5, 40, 24);
+  valid("planar_still_copy",
+        "2.0: static camera: GEOM sent, but the faces have no blocks (frames copy their first node)",
+        encode(still, planar([](auto& s) {
+                 s.keyint = 4;
+                 s.keyframe.lossless = true;
+               })));
+  const Rendered fine = render(PathKind::orbit, 20, 3, 12, 10);
+  valid("planar_1x1", "2.0: 12x10 orbit at threshold 0: geometry of 1x1 blocks (no gradients coded)",
+        encode(fine, planar([](auto& s) {
+                 s.keyint = 2;
+                 s.keyframe.lossless = true;
+                 s.arc.threshold_px = 0;
+               })));
+  const Rendered wide_slide = render(PathKind::slide, 60, 3, 260, 140);
+  valid("planar_all_depths",
+        "2.0: 260x140 slide, geometry max_block_log2 8: planar blocks of every size; AV1 keyframes",
+        encode(wide_slide, planar([](auto& s) {
+                 s.keyint = 2;
+                 s.keyframe.lossless = false;
+                 s.keyframe.quality = 30;
+                 s.arc.threshold_px = 2;
+                 s.geometry_max_block_log2 = 8;
+               })));
+  const Rendered wide_pan = render(PathKind::pan, 800, 3, 260, 140);
+  valid("planar_256_roots",
+        "2.0: 260x140 pan by a fraction of a degree, geometry max_block_log2 8: 256-pixel roots and blocks",
+        encode(wide_pan, planar([](auto& s) {
+                 s.keyint = 2;
+                 s.keyframe.lossless = false;
+                 s.keyframe.quality = 30;
+                 s.arc.threshold_px = 2;
+                 s.geometry_max_block_log2 = 8;
+               })));
+}
+
+// Hand-made geometry at the edges of its ranges, and planar blocks that are
+// not drawn for each reason the decoder has.
+void write_hand_made_geometry_streams(Suite& suite) {
+  const auto valid = [&suite](const std::string& name, const std::string& description, const PlanarSpec& s) {
+    const Bytes b = planar_stream(s);
+    suite.valid(name, description, b);
+    print_geometry(b);
+  };
+  {
+    PlanarSpec s;
+    s.geometry = {geometry_of(3, 0,
+                              {plane(0, 0, 3, 65535, kGradMax, 0), plane(8, 0, 3, 0, -kGradMax, -kGradMax),
+                               plane(0, 8, 2, 0), plane(4, 8, 2, 65535, 0, kGradMax),
+                               plane(4, 12, 2, 40000, -kGradMax, kGradMax), plane(8, 8, 3, 20000, 1000, -1000)}),
+                  geometry_of(4, 0, {plane(0, 0, 4, 1000)})};
+    s.face.node_ids = {0, 1, 0};
+    s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
+    // e = 2^18: disparity 65535 moves a point 4 px.
+    s.face.endpoints[0][1] = planar_view(1, 1, 2, 0, 1 << 18);
+    s.face.endpoints[1][0] = planar_view(1, 1, -2, 0, -(1 << 18));
+    s.views = {view(0), view(65536), view(32768),
+               // Source 0 nearer the camera the more disparity it has (ez < 0): labels
+               // of disparity 65535 beyond 65535 in the view, clamped.
+               view(20000, {planar_view(1, 1, 6, -5, 1 << 18, 1 << 17, -(1 << 14)),
+                            planar_view(1, 1, -7, 4, -(1 << 18))})};
+    require_fates("planar_extremes", s, {PlanarFate::drawn, PlanarFate::drawn_clipped, PlanarFate::folded});
+    valid("planar_extremes",
+          "2.0 by hand: disparities 0 and 65535, gradients +-2^24 (planes clamped; a 4x4 one folds flat, "
+          "not drawn), precision_shift 0, an absent leaf; views at t = 0, 1/2 and 1 from blended endpoints "
+          "and one with its own params (labels clamped at 65535), blocks partly outside the frame",
+          s);
+  }
+  {
+    PlanarSpec s;
+    const auto four = [](int a) {
+      return geometry_of(3, 0,
+                         {plane(0, 0, 3, std::uint16_t(500 + a), 300, -200), plane(8, 0, 3, std::uint16_t(1500 + a)),
+                          plane(0, 8, 3, std::uint16_t(800 + a), -300, 0), plane(8, 8, 3, std::uint16_t(2000 + a), 0, 300)});
+    };
+    s.geometry = {four(0), four(100)};
+    s.face.node_ids = {0, 1, 0};
+    for (auto& row : s.face.endpoints)
+      for (auto& p : row) p = mm::bs::identity_projective();
+    ProjectiveParams far_out = mm::bs::identity_projective();
+    far_out.m[8] = 1;  // q2 = 16: points 2^28 times further out than they are
+    const ProjectiveParams same = mm::bs::identity_projective();
+    const std::int64_t ez = -(std::int64_t(1) << 32) / 1000;  // q2 <= 0 from disparity 1000 on
+    s.views = {view(8192, {planar_view(1, 1, 0, 0, 0, 0, ez), same}),
+               view(16384, {planar_view(17, 1, -60, 0), planar_view(1, 1, 1.5, 0)}),
+               view(24576, {planar_view(-1, 1, 16, 0), planar_view(1, 1, 0, -1.5)}),
+               view(32768, {planar_view(1.0 / 32, 1.0 / 32, 4, 4), planar_view(1.0 / 8, 1.0 / 8, 6, 6)}),
+               view(40960, {far_out, planar_view(1, 1, 100, 0)})};
+    require_fates("planar_not_drawn", s,
+                  {PlanarFate::drawn, PlanarFate::behind_camera, PlanarFate::stretched, PlanarFate::folded,
+                   PlanarFate::shrunk_too_far, PlanarFate::drawn_shrunk, PlanarFate::far_out,
+                   PlanarFate::outside_frame});
+    valid("planar_not_drawn",
+          "2.0 by hand: planar blocks not drawn: behind the camera, a point far out of range, stretched "
+          "beyond 16x, folded (a mirror), shrunk beyond 16 source pixels per pixel, wholly outside the "
+          "frame; one shrunk 8x and drawn",
+          s);
+  }
+  {
+    PlanarSpec s;
+    s.width = 12;
+    s.height = 10;
+    std::vector<mm::bs::Block> pixels;
+    for (int y = 0; y < 10; ++y)
+      for (int x = 0; x < 12; ++x)
+        if ((x + y) % 5 != 0) pixels.push_back(plane(x, y, 0, std::uint16_t(std::min(((x * 7 + y * 3) % 3) * 32768, 65535))));
+    s.geometry = {geometry_of(0, 15, pixels),
+                  geometry_of(4, 15,
+                              {plane(0, 0, 3, 32768, kGradMax, -kGradMax / 2), plane(8, 0, 2, 65535, -kGradMax, 0),
+                               plane(8, 4, 2, 0, 0, kGradMax), plane(0, 8, 3, 40000, 1 << 22, 1 << 23)})};
+    s.face.node_ids = {0, 1, 0};
+    s.face.resampling = 0;
+    s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
+    s.face.endpoints[0][1] = planar_view(1, 1, 1.5, 0.5, 1 << 17);
+    s.face.endpoints[1][0] = planar_view(1, 1, -1.5, -0.5, -(1 << 17));
+    s.views = {view(16384), view(49152)};
+    valid("planar_precision_15",
+          "2.0 by hand: precision_shift 15 (disparity steps of 32768, gradient steps of 2^21 and 2^22); node 0 "
+          "max_block_log2 0 (1x1 roots: no split flags), node 1 16-pixel roots clipped to 12x10; nearest",
+          s);
+  }
+  {
+    PlanarSpec s;
+    std::vector<mm::bs::Block> blocks;
+    for (int y = 0; y < 16; y += 4)
+      for (int x = 0; x < 16; x += 4)
+        if (x != 12 || y != 0)
+          blocks.push_back(plane(x, y, 2, std::uint16_t(300 + 40 * x + 25 * y), (x - 6) * 500, (y - 6) * 300));
+    s.geometry = {geometry_of(4, 2, blocks)};
+    s.face.node_ids = {0, 0, 0};
+    s.face.resampling = 0;
+    s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
+    // e = 2^23: the blocks' disparities (300 .. 1100) move them 0.3 .. 2 px.
+    s.face.endpoints[0][1] = planar_view(1, 1, 3, 0, 1 << 23);
+    s.face.endpoints[1][0] = planar_view(1, 1, -3, 0, -(1 << 23));
+    s.views = {view(21845, {planar_view(1, 1, 1, 0, 1 << 22), planar_view(1, 1, -2, 0, -(1 << 22))}),
+               view(43691)};
+    valid("planar_same_node",
+          "2.0 by hand: a planar face whose two sources are one node (its GEOM read for both), "
+          "precision_shift 2, 4x4 blocks with gradients; nearest",
+          s);
+  }
+}
+
+// A three-source planar face on a 2x2 lattice: each node's geometry fitted
+// to its depth for the other nodes and the views.
+void write_geometry_lattice_stream(Suite& suite) {
+  using mm::scene::PathKind;
+  constexpr int w = 64, h = 48;
+  const Rendered grid = render(PathKind::grid, 4, 4, w, h, {2, 2});
+  const auto at = [&](double w1, double w2) {
+    mm::Camera c = grid.cameras[0];
+    const glm::dvec3 c0(grid.cameras[0].cam_to_world[3]), c1(grid.cameras[1].cam_to_world[3]),
+        c2(grid.cameras[2].cam_to_world[3]);
+    c.cam_to_world[3] = glm::dvec4((1 - w1 - w2) * c0 + w1 * c1 + w2 * c2, 1.0);
+    return c;
+  };
+  struct Target {
+    double w1, w2;
+    bool exact;
+  };
+  const std::vector<Target> targets = {
+      {1.0 / 3, 1.0 / 3, true}, {0.5, 0, false}, {0, 0.5, true}, {0, 1, false}, {0.25, 0.25, false}};
+  std::vector<const mm::DepthImage*> depths;
+  for (int i = 0; i < 3; ++i) depths.push_back(&grid.frames[std::size_t(i)].depth);
+  mm::enc::NodeGeometrySettings gs;
+  gs.unit = mm::enc::geometry_unit(depths);
+  gs.max_block_log2 = 6;
+  PlanarSpec s;
+  s.width = w;
+  s.height = h;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<mm::Camera> cams;
+    for (int j = 0; j < 3; ++j)
+      if (j != i) cams.push_back(grid.cameras[std::size_t(j)]);
+    for (const Target& t : targets) cams.push_back(at(t.w1, t.w2));
+    const mm::enc::SourceView node{&grid.frames[std::size_t(i)].color, &grid.frames[std::size_t(i)].depth,
+                                   grid.cameras[std::size_t(i)]};
+    mm::enc::NodeGeometryStats stats;
+    s.geometry.push_back(mm::enc::encode_node_geometry(node, cams, gs, stats));
+    s.images.push_back(grid.frames[std::size_t(i)].color);
+  }
+  s.face.source_count = 3;
+  s.face.node_ids = {0, 1, 2};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      if (!mm::enc::planar_params(grid.cameras[std::size_t(a)], grid.cameras[std::size_t(b)], gs.unit,
+                                  s.face.endpoints[std::size_t(a)][std::size_t(b)]))
+        throw std::runtime_error("planar_lattice: endpoint params out of range");
+  for (const Target& t : targets) {
+    std::vector<ProjectiveParams> params;
+    if (t.exact)
+      for (int a = 0; a < 3; ++a)
+        if (!mm::enc::planar_params(grid.cameras[std::size_t(a)], at(t.w1, t.w2), gs.unit, params.emplace_back()))
+          throw std::runtime_error("planar_lattice: view params out of range");
+    s.views.push_back(view(std::uint32_t(std::lround(t.w1 * 65536)), params, std::uint32_t(std::lround(t.w2 * 65536))));
+  }
+  const Bytes b = planar_stream(s);
+  suite.valid("planar_lattice",
+              "2.0: a three-source planar face on a 2x2 viewpoint lattice (barycentric t, t2), views with "
+              "their own params and from blended endpoints, one at node 2 itself (t2 = 1)",
+              b);
+  print_geometry(b);
+}
+
+// --- Invalid 2.0 streams. The base: 4x4 frames, two nodes with three 2x2
+// planes each, a planar face and one view of it (frame 1), so that what only
+// reading the geometry finds fails at frame 1.
+PlanarSpec small_planar() {
+  PlanarSpec s;
+  s.width = s.height = 4;
+  for (int i = 0; i < 2; ++i)
+    s.geometry.push_back(geometry_of(2, 0,
+                                     {plane(0, 0, 1, std::uint16_t(100 + i)), plane(2, 0, 1, 200, 10, 0),
+                                      plane(0, 2, 1, 300, 0, -10)}));
+  s.face.node_ids = {0, 1, 0};
+  for (auto& row : s.face.endpoints)
+    for (auto& p : row) p = mm::bs::identity_projective();
+  s.face.endpoints[0][1] = planar_view(1, 1, 1, 0);
+  s.face.endpoints[1][0] = planar_view(1, 1, -1, 0);
+  s.views = {view(32768)};
+  return s;
+}
+
+// The base with node 0's GEOM payload replaced by `edit` of the one the
+// writer makes.
+Bytes with_geometry_payload(const std::function<void(Bytes&)>& edit) {
+  PlanarSpec s = small_planar();
+  const NodeGeometry g0 = s.geometry[0];
+  s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+    if (before) return;
+    NodeGeometry g = node == 0 ? g0 : s.geometry[node];
+    g.node_id = node;
+    Bytes payload = mm::bs::write_geometry(g, s.width, s.height);
+    if (node == 0) edit(payload);
+    w.record("GEOM", node, payload);
+    w.raise_version_major(mm::bs::kVersionMajorGeometry);
+  };
+  return planar_stream(s);
+}
+
+constexpr std::size_t kGeometryHeaderSize = 10;  // node_id, max_block_log2, precision_shift, block_count
+
+// A GEOM payload for a 4x4 node of one 4x4 root whose arithmetic-coded part
+// is what `code` writes with the coder's own contexts: the root's split
+// flag, then its present flag, disparity and gradients (or anything else).
+Bytes crafted_geometry(std::uint32_t block_count, int precision_shift,
+                       const std::function<void(mm::bs::ArithEncoder&, mm::bs::geometry::Contexts&)>& code) {
+  mm::bs::ByteWriter w;
+  w.u32(0);
+  w.u8(2);
+  w.u8(std::uint32_t(precision_shift));
+  w.u32(block_count);
+  mm::bs::ArithEncoder e;
+  mm::bs::geometry::Contexts ctx;
+  code(e, ctx);
+  w.bytes(e.finish());
+  return std::move(w.data());
+}
+
+// The root (no neighbours: split context 0, disparity class 0, gradient
+// class 0) as one present block with residuals rd, rx, ry.
+std::function<void(mm::bs::ArithEncoder&, mm::bs::geometry::Contexts&)> one_block(std::int32_t rd, std::int32_t rx,
+                                                                                  std::int32_t ry) {
+  return [=](mm::bs::ArithEncoder& e, mm::bs::geometry::Contexts& c) {
+    e.bit(c.split[1][0], 0);
+    e.bit(c.present[0], 1);
+    e.se(c.disparity[0], rd);
+    e.se(c.gradient_x[0], rx);
+    e.se(c.gradient_y[0], ry);
+  };
+}
+
+Bytes with_crafted_geometry(const Bytes& payload) {
+  return with_geometry_payload([&](Bytes& p) { p = payload; });
+}
+
+void put_u32(Bytes& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + std::size_t(i)] = std::uint8_t(v >> (8 * i));
+}
+
+// Invalid GEOM chunks: where they stand in the stream, then their header,
+// then their arithmetic-coded content.
+void write_invalid_geometry(Suite& suite) {
+  {
+    Bytes b = planar_stream(small_planar());
+    b[8] = 1;  // version 1.0 (the file header is not under a CRC)
+    b[9] = 0;
+    suite.invalid("geometry_in_version_1", "a GEOM chunk in a version 1.0 stream", b);
+  }
+  {
+    PlanarSpec s = small_planar();
+    const std::vector<NodeGeometry> geometry = s.geometry;
+    s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+      if (before != (node == 1)) return;
+      NodeGeometry g = geometry[node];
+      g.node_id = node;
+      w.geometry(g);
+    };
+    suite.invalid("geometry_before_node", "node 1's GEOM chunk before its NODE", planar_stream(s));
+  }
+  {
+    PlanarSpec s = small_planar();
+    const std::vector<NodeGeometry> geometry = s.geometry;
+    s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+      if (before) return;
+      NodeGeometry g = geometry[node];
+      g.node_id = node;
+      w.geometry(g);
+      if (node == 0) w.geometry(g);
+    };
+    suite.invalid("geometry_twice", "two GEOM chunks for node 0", planar_stream(s));
+  }
+  {
+    PlanarSpec s = small_planar();
+    const std::vector<NodeGeometry> geometry = s.geometry;
+    s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+      if (before) return;
+      NodeGeometry g = geometry[node];
+      g.node_id = node == 1 ? 2 : node;
+      w.geometry(g);
+    };
+    suite.invalid("geometry_node_outside", "a GEOM chunk naming node 2 of a 2-node stream", planar_stream(s));
+  }
+  {
+    PlanarSpec s = small_planar();
+    const std::vector<NodeGeometry> geometry = s.geometry;
+    s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+      if (before) return;
+      NodeGeometry g = geometry[node];
+      g.node_id = node;
+      if (node == 1) {
+        w.record("GEOM", node, {1, 0});
+        w.raise_version_major(mm::bs::kVersionMajorGeometry);
+      } else {
+        w.geometry(g);
+      }
+    };
+    suite.invalid("geometry_chunk_short", "a GEOM chunk of 2 bytes: no whole node_id (read as 0 at open)",
+                  planar_stream(s));
+  }
+  suite.invalid("geometry_header_cut", "a GEOM payload of 6 bytes: node_id, max_block_log2, precision_shift",
+                with_geometry_payload([](Bytes& p) { p.resize(6); }));
+  suite.invalid("geometry_block_log2_9", "GEOM max_block_log2 9 (roots of 512)",
+                with_geometry_payload([](Bytes& p) { p[4] = 9; }));
+  suite.invalid("geometry_precision_16", "GEOM precision_shift 16",
+                with_geometry_payload([](Bytes& p) { p[5] = 16; }));
+  suite.invalid("geometry_count_over_pixels", "GEOM block_count 17 for a node of 16 pixels",
+                with_geometry_payload([](Bytes& p) { put_u32(p, 6, 17); }));
+  suite.invalid("geometry_count_more", "GEOM block_count 4 where the quadtree holds 3 present blocks",
+                with_geometry_payload([](Bytes& p) { put_u32(p, 6, 4); }));
+  suite.invalid("geometry_count_fewer", "GEOM block_count 2 where the quadtree holds 3 present blocks",
+                with_geometry_payload([](Bytes& p) { put_u32(p, 6, 2); }));
+  suite.invalid("geometry_arith_first_byte", "GEOM arithmetic-coded data whose first byte is 1, not 0",
+                with_geometry_payload([](Bytes& p) { p[kGeometryHeaderSize] = 1; }));
+  suite.invalid("geometry_arith_ff", "GEOM arithmetic-coded data 00 FF FF FF FF (a code value past the range)",
+                with_geometry_payload([](Bytes& p) {
+                  p.resize(kGeometryHeaderSize);
+                  p.insert(p.end(), {0x00, 0xFF, 0xFF, 0xFF, 0xFF});
+                }));
+  suite.invalid("geometry_arith_short", "GEOM arithmetic-coded data of 4 bytes (the shortest is 5)",
+                with_geometry_payload([](Bytes& p) { p.resize(kGeometryHeaderSize + 4); }));
+  suite.invalid("geometry_arith_cut", "GEOM arithmetic-coded data one byte short of its end",
+                with_geometry_payload([](Bytes& p) { p.pop_back(); }));
+  suite.invalid("geometry_arith_trailing", "GEOM arithmetic-coded data with a byte after its end",
+                with_geometry_payload([](Bytes& p) { p.push_back(0); }));
+  suite.invalid("geometry_value_too_large",
+                "GEOM disparity residual whose exp-Golomb prefix has 25 ones (at most 24)",
+                with_crafted_geometry(crafted_geometry(1, 0, [](mm::bs::ArithEncoder& e, mm::bs::geometry::Contexts& c) {
+                  e.bit(c.split[1][0], 0);
+                  e.bit(c.present[0], 1);
+                  e.bit(c.disparity[0].nonzero, 1);
+                  e.bit(c.disparity[0].sign, 0);
+                  for (int n = 0; n < 25; ++n)
+                    e.bit(c.disparity[0].mag.prefix[std::min(n, mm::bs::kArithEgPrefixContexts - 1)], 1);
+                  e.bit(c.disparity[0].mag.prefix[mm::bs::kArithEgPrefixContexts - 1], 0);
+                })));
+  suite.invalid("geometry_disparity_negative", "a GEOM plane of disparity -1 (predicted 0, residual -1)",
+                with_crafted_geometry(crafted_geometry(1, 0, one_block(-1, 0, 0))));
+  suite.invalid("geometry_disparity_65536",
+                "a GEOM plane of disparity 65536 (precision_shift 4: predicted 0, residual 4096)",
+                with_crafted_geometry(crafted_geometry(1, 4, one_block(4096, 0, 0))));
+  suite.invalid("geometry_gradient_outside", "a GEOM plane of gradient_y -(2^24 + 2^7) (residual -(2^17 + 1) in steps of 2^7)",
+                with_crafted_geometry(crafted_geometry(1, 0, one_block(5, 0, -((1 << 17) + 1)))));
+}
+
+// Invalid planar faces.
+void write_invalid_planar_faces(Suite& suite) {
+  const auto with_face = [](const std::function<void(Bytes&)>& edit) {
+    PlanarSpec s = small_planar();
+    mm::bs::Face f = s.face;
+    f.motion_model = mm::bs::kMotionModelPlanar;
+    f.max_block_log2 = 0;
+    s.face_payload = planar_face_payload(f);
+    edit(s.face_payload);
+    return planar_stream(s);
+  };
+  // face_id, source_count, two node ids, then motion_model, resampling, max_block_log2.
+  constexpr std::size_t motion_at = 4 + 1 + 8;
+  suite.invalid("planar_face_block_log2", "a planar face with max_block_log2 3 (a planar face has no quadtree)",
+                with_face([](Bytes& p) { p[motion_at + 2] = 3; }));
+  suite.invalid("planar_face_trailing", "a planar face with a byte after its endpoints (a planar face has no block list)",
+                with_face([](Bytes& p) { p.push_back(0); }));
+  suite.invalid("motion_model_3", "a face of motion_model 3", with_face([](Bytes& p) { p[motion_at] = 3; }));
+  {
+    PlanarSpec s = small_planar();
+    const std::vector<NodeGeometry> geometry = s.geometry;
+    s.geometry_hook = [&](mm::bs::StreamWriter& w, std::uint32_t node, bool before) {
+      if (before || node == 1) return;
+      NodeGeometry g = geometry[node];
+      g.node_id = node;
+      w.geometry(g);
+    };
+    suite.invalid("planar_face_no_geometry", "a planar face whose source node 1 has no GEOM chunk",
+                  planar_stream(s));
+  }
+  {
+    PlanarSpec s = small_planar();
+    s.geometry_hook = [](mm::bs::StreamWriter&, std::uint32_t, bool) {};
+    const Bytes b = planar_stream(s);
+    if (b[8] != mm::bs::kVersionMajor) throw std::runtime_error("planar_face_in_version_1: not a 1.x stream");
+    suite.invalid("planar_face_in_version_1",
+                  "a planar face in a version 1.0 stream (no GEOM chunks: its nodes have no geometry)", b);
+  }
+}
+
 // Invalid containers: cut, damaged, of another version, a field out of
 // range. `good` is a valid stream to break.
 void write_invalid_containers(Suite& suite, const Bytes& good) {
@@ -596,6 +1264,9 @@ int main(int argc, char** argv) {
     write_alpha_streams(suite);
     write_hand_made_streams(suite);
     write_lattice_stream(suite);
+    write_encoded_geometry_streams(suite);
+    write_hand_made_geometry_streams(suite);
+    write_geometry_lattice_stream(suite);
     const Bytes good = encode(slide, [](auto& s) {
       s.keyint = 4;
       s.keyframe.lossless = true;
@@ -603,6 +1274,8 @@ int main(int argc, char** argv) {
     write_invalid_containers(suite, good);
     write_invalid_faces(suite);
     write_invalid_records(suite);
+    write_invalid_geometry(suite);
+    write_invalid_planar_faces(suite);
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());

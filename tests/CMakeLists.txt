@@ -57,9 +57,11 @@ add_test(NAME sprite_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sprite_cli_tes
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/sprite_cli_work)
 set_tests_properties(sprite_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
 
-mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_bitstream mm_analysis_stream
+mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_core mm_bitstream mm_analysis_stream
   LABELS conformance)
 target_compile_definitions(conformance_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
+# conformance/planar_fate.h: why a planar block is not drawn, for the coverage test.
+target_include_directories(conformance_test PRIVATE ${PROJECT_SOURCE_DIR}/conformance)
 
 mm_add_test(motion_extent_test SOURCES motion_extent_test.cpp LIBS mm_decoder mm_bitstream)
 target_compile_definitions(motion_extent_test PRIVATE MM_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/conformance")
@@ -77,7 +79,8 @@ mm_add_test(allocation_bound_test SOURCES allocation_bound_test.cpp LIBS mm_bits
 # too) they are also built as libFuzzer programs.
 option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
-  fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads fuzz_arith)
+  fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads fuzz_arith
+  fuzz_geometry)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_core mm_bitstream)
@@ -86,8 +89,8 @@ foreach(t IN LISTS MM_FUZZ_TARGETS)
     ${PROJECT_SOURCE_DIR}/conformance/invalid ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
   set_tests_properties(fuzz_replay_${t} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
-# Writes the seeds of fuzz_keyframe, fuzz_block_list and fuzz_synthesize
-# (scripts/fuzz).
+# Writes the seeds of fuzz_keyframe, fuzz_block_list, fuzz_synthesize and
+# fuzz_geometry (scripts/fuzz).
 add_executable(fuzz_make_seeds fuzz/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE mm_bitstream)
 mm_project_warnings(fuzz_make_seeds)

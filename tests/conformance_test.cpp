@@ -12,7 +12,9 @@
 
 #include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/stream.h"
+#include "mm/core/frame_params.h"
 #include "mmdec/mmdec.h"
+#include "planar_fate.h"  // conformance/
 #include "test_files.h"
 
 namespace {
@@ -77,22 +79,62 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
     if (map.header.width % 2 && map.header.height % 2) seen.insert("odd size");
     if (map.header.width % 8 && map.header.width > 256) seen.insert("width no block size divides");
     if (map.header.alpha) seen.insert("alpha");
+    const bool version2 = bytes[8] == mm::bs::kVersionMajorGeometry;
+    if (version2) seen.insert("version 2.0");
+    // Node geometry (GEOM, version 2.0).
+    std::vector<mm::bs::NodeGeometry> geometry(map.geometries.size());
+    for (std::uint32_t id = 0; id < map.geometries.size(); ++id) {
+      if (!map.geometries[id].payload) continue;
+      mm::bs::NodeGeometry& g = geometry[id];
+      ASSERT_TRUE(mm::bs::read_geometry(map.geometries[id], map.header, g, error)) << error;
+      seen.insert("GEOM");
+      if (map.header.alpha) seen.insert("alpha, GEOM");
+      seen.insert("GEOM max_block_log2 " + std::to_string(g.max_block_log2));
+      if (g.precision_shift > 0) seen.insert("GEOM precision_shift > 0");
+      if (g.precision_shift == mm::bs::kMaxPrecisionShift) seen.insert("GEOM precision_shift 15");
+      std::uint64_t area = 0;
+      for (const auto& b : g.blocks) {
+        const std::uint64_t size = 1u << b.size_log2;
+        area += std::min<std::uint64_t>(size, map.header.width - b.x) *
+                std::min<std::uint64_t>(size, map.header.height - b.y);
+        seen.insert("GEOM block size " + std::to_string(size));
+        if (b.size_log2 >= mm::bs::kGradientMinLog2 && (b.gradient_x || b.gradient_y))
+          seen.insert("GEOM gradients coded");
+        if (b.disparity == 0) seen.insert("GEOM disparity 0");
+        if (b.disparity == mm::bs::kMaxDisparity) seen.insert("GEOM disparity 65535");
+        if (std::abs(b.gradient_x) == mm::bs::kMaxGradient || std::abs(b.gradient_y) == mm::bs::kMaxGradient)
+          seen.insert("GEOM gradient +-2^24");
+      }
+      if (area < std::uint64_t(map.header.width) * map.header.height) seen.insert("GEOM present_flag 0");
+    }
     for (const auto& c : map.nodes) {
       mm::bs::Node n;
       ASSERT_TRUE(mm::bs::read_node(c, n, error, map.header.alpha)) << error;
       seen.insert("keyframe codec " + std::to_string(n.keyframe_codec));
       if (map.header.alpha) seen.insert("alpha, keyframe codec " + std::to_string(n.keyframe_codec));
     }
-    for (const auto& c : map.faces) {
-      mm::bs::Face f;
+    std::vector<mm::bs::Face> faces(map.faces.size());
+    for (std::uint32_t id = 0; id < map.faces.size(); ++id) {
+      const auto& c = map.faces[id];
+      mm::bs::Face& f = faces[id];
       ASSERT_TRUE(mm::bs::read_face(c, map.header, map.header.node_count, f, error)) << error;
       seen.insert(std::to_string(f.source_count) + " sources");
       seen.insert("motion model " + std::to_string(f.motion_model));
       seen.insert("resampling " + std::to_string(f.resampling));
       if (f.motion_model == 1 && f.resampling == 0 && !f.blocks.empty())
         seen.insert("motion model 1, resampling 0");
+      const bool planar = f.motion_model == mm::bs::kMotionModelPlanar;
+      if (planar) {
+        // Its blocks are its nodes' geometry.
+        seen.insert("motion model 2, resampling " + std::to_string(f.resampling));
+        seen.insert("motion model 2, " + std::to_string(f.source_count) + " sources");
+        if (map.header.alpha) seen.insert("alpha, motion model 2");
+        if (f.node_ids[0] == f.node_ids[1]) seen.insert("motion model 2, one node as both sources");
+        continue;
+      }
       if (f.blocks.empty()) seen.insert("face without blocks");
       if (f.blocks.empty() && map.header.alpha) seen.insert("alpha, face without blocks");
+      if (f.blocks.empty() && version2) seen.insert("version 2.0, face without blocks");
       std::uint64_t source0_area = 0;
       for (const auto& b : f.blocks)
         if (b.source == 0) {
@@ -116,6 +158,24 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       if (fr.t == 0) seen.insert("t = 0");
       if (fr.t == 65536) seen.insert("t = 1");
       if (fr.t2 > 0) seen.insert("t2 > 0");
+      const mm::bs::Face& f = faces[fr.ref_id];
+      if (f.motion_model != mm::bs::kMotionModelPlanar) continue;
+      // A planar view: what becomes of each of its sources' blocks.
+      if (fr.t == 0) seen.insert("motion model 2, t = 0");
+      if (fr.t == 65536) seen.insert("motion model 2, t = 1");
+      if (fr.t2 > 0) seen.insert("motion model 2, t2 > 0");
+      seen.insert(fr.projective.empty() ? "motion model 2, params from the endpoints"
+                                        : "motion model 2, the frame's own params");
+      const mm::core::FrameParams params =
+          mm::core::face_params(f, fr.t, fr.projective.empty() ? nullptr : &fr.projective, fr.t2);
+      for (int src = 0; src < f.source_count; ++src) {
+        const std::uint32_t node = f.node_ids[std::size_t(src)];
+        ASSERT_LT(node, geometry.size()) << s.filename() << ": a planar face's node has no GEOM";
+        for (const auto& b : geometry[node].blocks)
+          seen.insert(std::string("planar block ") +
+                      mm::conformance::fate_name(mm::conformance::planar_fate(
+                          b, int(map.header.width), int(map.header.height), params.sources[src].projective)));
+      }
     }
     for (const auto& c : map.patches) {
       if (!c.payload) continue;
@@ -159,7 +219,24 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
                                    "alpha, keyframe codec 0",
                                    "alpha, keyframe codec 1",
                                    "alpha, face without blocks"};
+  // Version 2.0: node geometry and planar faces.
+  for (const char* w : {"version 2.0", "GEOM", "alpha, GEOM", "GEOM max_block_log2 0", "GEOM max_block_log2 8",
+                        "GEOM precision_shift > 0", "GEOM precision_shift 15", "GEOM present_flag 0",
+                        "GEOM gradients coded", "GEOM disparity 0", "GEOM disparity 65535", "GEOM gradient +-2^24",
+                        "motion model 2", "motion model 2, resampling 0", "motion model 2, resampling 1",
+                        "motion model 2, 2 sources", "motion model 2, 3 sources", "alpha, motion model 2",
+                        "motion model 2, one node as both sources", "version 2.0, face without blocks",
+                        "motion model 2, t = 0", "motion model 2, t = 1", "motion model 2, t2 > 0",
+                        "motion model 2, params from the endpoints", "motion model 2, the frame's own params"})
+    want.push_back(w);
+  for (auto fate : {mm::conformance::PlanarFate::drawn, mm::conformance::PlanarFate::drawn_clipped,
+                    mm::conformance::PlanarFate::drawn_shrunk, mm::conformance::PlanarFate::behind_camera,
+                    mm::conformance::PlanarFate::far_out, mm::conformance::PlanarFate::stretched,
+                    mm::conformance::PlanarFate::folded, mm::conformance::PlanarFate::shrunk_too_far,
+                    mm::conformance::PlanarFate::outside_frame})
+    want.push_back(std::string("planar block ") + mm::conformance::fate_name(fate));
   for (int s = 1; s <= 256; s *= 2) want.push_back("block size " + std::to_string(s));
+  for (int s = 1; s <= 256; s *= 2) want.push_back("GEOM block size " + std::to_string(s));
   for (const std::string& w : want) EXPECT_TRUE(seen.count(w)) << "no conformance stream has: " << w;
 }
 

@@ -6,11 +6,14 @@
 // Where the error comes from differs, as it must: what mmdec_open refuses
 // (the container and the frame records: bad_checksum, field_out_of_range,
 // frame_names_unsent_node, patch_after_its_frame, patch_unclaimed,
-// unknown_version) fails the mmdec_send_data that completes the chunk, a
-// truncation (truncated) the end of the stream; what only decoding the frame
-// finds (missing_node, offset_out_of_range, patch_tile_outside,
-// too_many_blocks) fails mmdec_get_picture at that frame, after the frames
-// before it.
+// unknown_version, and the GEOM chunks' place in the stream:
+// geometry_before_node, geometry_chunk_short, geometry_in_version_1,
+// geometry_node_outside, geometry_twice) fails the mmdec_send_data that
+// completes the chunk, a truncation (truncated) the end of the stream; what
+// only decoding the frame finds (missing_node, offset_out_of_range,
+// patch_tile_outside, too_many_blocks, motion_model_3, the planar_face_*
+// streams and a GEOM chunk's content: every other geometry_* stream) fails
+// mmdec_get_picture at that frame, after the frames before it.
 #include <gtest/gtest.h>
 
 #include <filesystem>

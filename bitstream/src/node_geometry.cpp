@@ -26,8 +26,9 @@ std::int64_t quantised_residual(std::int64_t target, std::int64_t pred, int shif
                                 std::int64_t hi) {
   const std::int64_t step = std::int64_t(1) << shift;
   std::int64_t r = floor_div(2 * (target - pred) + step, 2 * step);
-  while (pred + r * step > hi) --r;
-  while (pred + r * step < lo) ++r;
+  // The residuals that keep the value in [lo, hi]: ceil((lo - pred) / step)
+  // up to floor((hi - pred) / step).
+  r = std::clamp(r, -floor_div(pred - lo, step), floor_div(hi - pred, step));
   return std::clamp<std::int64_t>(r, -kArithMaxSe, kArithMaxSe);
 }
 

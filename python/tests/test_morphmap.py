@@ -66,6 +66,7 @@ class Container:
     node_count: int
     face_count: int
     alpha: bool
+    has_geometry: bool  # a GEOM chunk (version 2.0)
     frames: dict  # frame_index -> (frame_type, ref_id, t, t2, projective_param_count, hole_patch_count)
 
 
@@ -74,12 +75,14 @@ def read_container(path):
     assert data[:8] == b"\x8aMMV\r\n\x1a\n"
     major, minor = data[8], data[9]
     off = 12
-    seqh, frames = None, {}
+    seqh, frames, geometry = None, {}, False
     while off + 12 <= len(data):
         size, kind = struct.unpack_from("<I4s", data, off)
         payload = data[off + 8:off + 8 + size]
         if kind == b"SEQH":
             seqh = struct.unpack("<II5BIIIIII", payload)
+        elif kind == b"GEOM":
+            geometry = True
         elif kind == b"FRAM":
             index, ftype, ref, t, t2, nparams = struct.unpack_from("<IBIIIB", payload)
             (holes,) = struct.unpack_from("<I", payload, 18 + 96 * nparams)
@@ -87,7 +90,7 @@ def read_container(path):
         off += 12 + size
     w, h, _, _, _, _, _, rate_num, rate_den, count, nodes, faces, flags = seqh
     return Container((major, minor), w, h, fractions.Fraction(rate_num, rate_den), count, nodes, faces,
-                     bool(flags & 1), frames)
+                     bool(flags & 1), geometry, frames)
 
 
 # ---------------------------------------------------------------------------
@@ -259,7 +262,8 @@ def test_info_and_frame_info_match_the_container(stream):
         assert i.frame_count == len(expected_md5s(stream))
         assert isinstance(i.frame_rate, fractions.Fraction) and i.frame_rate == c.frame_rate > 0
         assert (i.node_count, i.face_count) == (c.node_count, c.face_count)
-        assert i.version == c.version and i.version[0] == 1
+        # 2.0 streams carry node geometry (GEOM); every other stream is 1.x.
+        assert i.version == c.version and i.version[0] == (2 if c.has_geometry else 1)
         assert i.has_alpha is c.alpha is stream.stem.startswith("alpha_")
         for k in range(len(s)):
             fi = s.frame_info(k)

@@ -6,6 +6,8 @@
 
 #include <zstd.h>
 
+#include <algorithm>
+#include <climits>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -173,6 +175,64 @@ struct SynthesisParams {
     for (int i = 0; i < 4; ++i) {
       p[1 + i] = std::uint8_t(t >> (8 * i));
       p[5 + i] = std::uint8_t(t2 >> (8 * i));
+    }
+  }
+};
+
+// fuzz_geometry: width - 1 and height - 1 (so 1..64), node_count - 1, flags
+// (bit 0: bilinear; bit 1: plain, the rest is not a GEOM payload but blocks
+// for the harness to write), then one view's projective params as 12 le32
+// offsets from the identity (m0 m1 m3 m4 m6 m7 in steps of 2^3, m2 m5 m8 in
+// steps of 2^13, e in steps of 2^9: any value reaches the whole range of
+// spec.md 3.6.1, clamped), then the payload.
+struct GeometryParams {
+  static constexpr std::size_t kSize = 4 + 12 * 4;
+  static constexpr std::uint32_t kMaxSide = 64;
+  std::uint32_t width = 1, height = 1, node_count = 1;
+  bool bilinear = true, plain = false;
+  bs::ProjectiveParams params = bs::identity_projective();
+
+  static int step_bits(int i) { return i < 9 ? (i % 3 == 2 ? 13 : 3) : 9; }
+  static std::int64_t limit(int i) {
+    return i < 9 ? (i % 3 == 2 ? bs::kMaxProjectiveShift : bs::kMaxProjectiveLinear) : bs::kMaxProjectiveEpipole;
+  }
+  // m0..m8, e0..e2.
+  static void fields(const bs::ProjectiveParams& p, std::int64_t (&f)[12]) {
+    std::copy(p.m, p.m + 9, f);
+    std::copy(p.e, p.e + 3, f + 9);
+  }
+
+  static GeometryParams read(const std::uint8_t* p) {
+    GeometryParams g;
+    g.width = 1 + p[0] % kMaxSide;
+    g.height = 1 + p[1] % kMaxSide;
+    g.node_count = 1 + p[2];
+    g.bilinear = (p[3] & 1) != 0;
+    g.plain = (p[3] & 2) != 0;
+    std::int64_t f[12];
+    fields(bs::identity_projective(), f);
+    for (int i = 0; i < 12; ++i) {
+      const auto offset = std::int64_t(std::int32_t(le32(p + 4 + 4 * i)));
+      f[i] = std::clamp(f[i] + offset * (std::int64_t(1) << step_bits(i)), -limit(i), limit(i));
+    }
+    std::copy(f, f + 9, g.params.m);
+    std::copy(f + 9, f + 12, g.params.e);
+    return g;
+  }
+  // The params rounded to the nearest value the offsets can say.
+  void write(std::uint8_t* p) const {
+    p[0] = std::uint8_t(width - 1);
+    p[1] = std::uint8_t(height - 1);
+    p[2] = std::uint8_t(node_count - 1);
+    p[3] = std::uint8_t((bilinear ? 1 : 0) | (plain ? 2 : 0));
+    std::int64_t base[12], f[12];
+    fields(bs::identity_projective(), base);
+    fields(params, f);
+    for (int i = 0; i < 12; ++i) {
+      const std::int64_t step = std::int64_t(1) << step_bits(i);
+      const std::int64_t o = bs::floor_div(f[i] - base[i] + step / 2, step);
+      const auto v = std::uint32_t(std::int32_t(std::clamp<std::int64_t>(o, INT32_MIN, INT32_MAX)));
+      for (int k = 0; k < 4; ++k) p[4 + 4 * i + k] = std::uint8_t(v >> (8 * k));
     }
   }
 };

@@ -3,8 +3,11 @@
 // and every block list of a frame within kMaxPixels (fuzz_block_list) in
 // the given streams, each behind the parameter bytes its target reads; and
 // the same records' zstd content in the clear, for the targets' plain mode;
-// and every such face with its endpoints at t = 1/3 (fuzz_synthesize).
-//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR STREAM...
+// and every such face with its endpoints at t = 1/3 (fuzz_synthesize); and
+// every GEOM payload of a frame of at most 64 x 64 behind the params of a
+// view that draws it, and the same geometry as the harness's plain blocks
+// (fuzz_geometry).
+//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -49,18 +52,108 @@ std::vector<std::uint8_t> unzstd(const std::uint8_t* data, std::size_t size) {
   return out;
 }
 
+// fuzz_geometry's plain form of a geometry: node_id, max_block_log2,
+// precision_shift, then the quadtree walk (a flags byte per node: 1 split,
+// 2 present; a present block's u16 disparity and le32 gradients).
+class PlainWalk {
+ public:
+  PlainWalk(const mm::bs::NodeGeometry& g, std::uint32_t width, std::uint32_t height)
+      : g_(g), w_(width), h_(height) {}
+  std::vector<std::uint8_t> run() {
+    out_.u8(g_.node_id);
+    out_.u8(g_.max_block_log2);
+    out_.u8(g_.precision_shift);
+    const std::uint32_t root = 1u << g_.max_block_log2;
+    for (std::uint32_t y = 0; y < h_; y += root)
+      for (std::uint32_t x = 0; x < w_; x += root) node(x, y, g_.max_block_log2);
+    return std::move(out_.data());
+  }
+
+ private:
+  void node(std::uint32_t x, std::uint32_t y, int log2) {
+    if (x >= w_ || y >= h_) return;
+    const std::uint32_t size = 1u << log2;
+    for (const mm::bs::Block& b : g_.blocks)
+      if (b.x == x && b.y == y && b.size_log2 == log2) {
+        out_.u8(2);
+        out_.u16(b.disparity);
+        out_.u32(std::uint32_t(b.gradient_x));
+        out_.u32(std::uint32_t(b.gradient_y));
+        return;
+      }
+    bool inside = false;
+    for (const mm::bs::Block& b : g_.blocks) inside |= b.x >= x && b.x < x + size && b.y >= y && b.y < y + size;
+    out_.u8(inside ? 1 : 0);
+    if (!inside) return;
+    const std::uint32_t half = size / 2;
+    node(x, y, log2 - 1);
+    node(x + half, y, log2 - 1);
+    node(x, y + half, log2 - 1);
+    node(x + half, y + half, log2 - 1);
+  }
+
+  const mm::bs::NodeGeometry& g_;
+  std::uint32_t w_, h_;
+  mm::bs::ByteWriter out_;
+};
+
+// The params of the first planar view that draws node `node`'s geometry
+// (its own or blended from the face's endpoints), else the identity.
+mm::bs::ProjectiveParams view_of(const mm::bs::StreamMap& map, std::uint32_t node) {
+  std::string error;
+  for (const mm::bs::FrameRecord& fr : map.frames) {
+    if (fr.type != mm::bs::FrameType::face || fr.ref_id >= map.faces.size() || !map.faces[fr.ref_id].payload)
+      continue;
+    mm::bs::Face f;
+    if (!mm::bs::read_face(map.faces[fr.ref_id], map.header, map.header.node_count, f, error) ||
+        f.motion_model != mm::bs::kMotionModelPlanar)
+      continue;
+    for (int s = 0; s < f.source_count; ++s) {
+      if (f.node_ids[std::size_t(s)] != node) continue;
+      if (std::size_t(s) < fr.projective.size()) return fr.projective[std::size_t(s)];
+      const auto& e = f.endpoints[std::size_t(s)];
+      return mm::bs::blend_projective(e[0], e[1], e[2], fr.t, f.source_count == 3 ? fr.t2 : 0);
+    }
+  }
+  return mm::bs::identity_projective();
+}
+
+void write_geometry_seeds(const fs::path& dir, const std::string& stem, const mm::bs::StreamMap& map) {
+  const mm::bs::SequenceHeader& h = map.header;
+  if (h.width > mm::fuzz::GeometryParams::kMaxSide || h.height > mm::fuzz::GeometryParams::kMaxSide) return;
+  std::string error;
+  for (std::uint32_t id = 0; id < map.geometries.size(); ++id) {
+    const mm::bs::ChunkRef& c = map.geometries[id];
+    mm::bs::NodeGeometry g;
+    if (!c.payload || !mm::bs::read_geometry(c, h, g, error)) continue;
+    mm::fuzz::GeometryParams p;
+    p.width = h.width;
+    p.height = h.height;
+    p.node_count = std::min<std::uint32_t>(h.node_count, 256);
+    p.params = view_of(map, id);
+    std::vector<std::uint8_t> prefix(mm::fuzz::GeometryParams::kSize);
+    p.write(prefix.data());
+    write(dir / (stem + "_geom" + std::to_string(id)), prefix, c.payload, c.size);
+    p.plain = true;
+    p.write(prefix.data());
+    const std::vector<std::uint8_t> walk = PlainWalk(g, h.width, h.height).run();
+    write(dir / (stem + "_geom" + std::to_string(id) + "_plain"), prefix, walk.data(), walk.size());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 4) {
-    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR STREAM...\n", argv[0]);
+  if (argc < 5) {
+    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...\n", argv[0]);
     return 2;
   }
-  const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3];
+  const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3], geometries = argv[4];
   fs::create_directories(keyframes);
   fs::create_directories(block_lists);
   fs::create_directories(views);
-  for (int i = 4; i < argc; ++i) {
+  fs::create_directories(geometries);
+  for (int i = 5; i < argc; ++i) {
     std::ifstream in(argv[i], std::ios::binary);
     const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
                                           std::istreambuf_iterator<char>()};
@@ -69,6 +162,7 @@ int main(int argc, char** argv) {
     if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) continue;  // invalid streams: no seeds
     const std::string stem = fs::path(argv[i]).stem().string();
     const mm::bs::SequenceHeader& h = map.header;
+    write_geometry_seeds(geometries, stem, map);
     for (std::uint32_t id = 0; id < map.nodes.size(); ++id) {
       mm::bs::Node node;
       if (h.width > 256 || h.height > 256 || !map.nodes[id].payload ||
