@@ -1,7 +1,14 @@
 # A second, independent decoder written from spec.md alone (validation only: the
 # conformance runner checks it reproduces every stream's MD5s). Needs ffmpeg for AV1
 # keyframes and libzstd. Usage: python3 mmdec_spec.py STREAM.mmv [FACE T]
-import ctypes, hashlib, struct, sys
+# Versions 1.x and 2.0: node geometry (GEOM) is read with the arithmetic decoder of
+# mmdec_arith.py (4.9); planar faces (motion_model 2) are drawn by synth_planar(), which
+# keeps pixels packed as R | G << 20 | B << 40 and draws each row of a planar block over
+# the exact range of pixels whose source lies in the block (the same pixels as 5.1.5's
+# per-pixel test, found by integer bounds instead).
+import ctypes, hashlib, os, struct, sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from mmdec_arith import ArithDecoder, Ctx, SeCtx
 Z = ctypes.CDLL("libzstd.so.1")
 Z.ZSTD_getFrameContentSize.restype = ctypes.c_ulonglong
 Z.ZSTD_findFrameCompressedSize.restype = ctypes.c_size_t
@@ -53,8 +60,8 @@ def read_proj(r):
     for v in e: assert abs(v) <= 2**40
     return (m,e)
 def scan(d):
-    assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8]==1 and d[10]==0 and d[11]==0
-    pos=12; hdr=None; nodes={}; faces={}; frames={}; patches={}; recs=[]; idx=None; end=None
+    assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8] in (1,2) and d[10]==0 and d[11]==0
+    pos=12; hdr=None; nodes={}; faces={}; frames={}; patches={}; recs=[]; idx=None; end=None; geoms={}
     while pos < len(d):
         assert len(d)-pos >= 12
         size=struct.unpack("<I", d[pos:pos+4])[0]; typ=d[pos+4:pos+8]
@@ -74,6 +81,9 @@ def scan(d):
             i=r.u32(); t = nodes if typ==b"NODE" else faces
             assert i < (hdr["node_count"] if typ==b"NODE" else hdr["face_count"]) and i not in t
             t[i]=pay; recs.append((typ,off))
+        elif typ==b"GEOM":      # version 2.0 (3.3, 3.9): after the NODE of its node, one per node
+            assert d[8]==2; i=r.u32(); assert i < hdr["node_count"] and i in nodes and i not in geoms
+            geoms[i]=pay; recs.append((typ,off))
         elif typ==b"PTCH":
             fi=r.u32(); assert fi < hdr["frame_count"] and fi not in frames and fi not in patches
             patches[fi]=pay; recs.append((typ,off))
@@ -98,6 +108,7 @@ def scan(d):
         for (typ,off) in recs:
             assert r.take(4)==typ; r.u32(); assert r.u64()==off
     else: assert end==0
+    hdr["geoms"]=geoms
     return hdr,nodes,faces,frames,patches
 
 def med(P,W,i,j):
@@ -147,9 +158,13 @@ def morton(x,y):
 def parse_face(pay,W,H,node_count):
     r=R(pay); fid=r.u32(); sc=r.u8(); assert sc in (2,3)
     ids=[r.u32() for _ in range(sc)]; assert all(i<node_count for i in ids)
-    mm=r.u8(); rs=r.u8(); mbl=r.u8(); assert mm<=1 and rs<=1 and mbl<=8
-    assert not (sc==3 and mm!=1)
-    ends=[[read_proj(r) for _ in range(sc)] for _ in range(sc)] if mm==1 else None
+    mm=r.u8(); rs=r.u8(); mbl=r.u8(); assert mm<=2 and rs<=1 and mbl<=8
+    assert not (sc==3 and mm==0)
+    assert not (mm==2 and mbl!=0)                       # a planar face has no quadtree (3.6)
+    ends=[[read_proj(r) for _ in range(sc)] for _ in range(sc)] if mm>=1 else None
+    if mm==2:                                           # planar: blocks from the nodes' GEOMs (5)
+        assert r.left()==0
+        return dict(sc=sc,ids=ids,rs=rs,blocks=None,mm=mm,ends=ends)
     bc=r.leb(); cs=r.leb(); assert bc <= sc*W*H and cs <= 1024+48*bc+(sc*W*H)//2
     content=unzstd(r.take(r.left()), cs)
     c=R(content); st=[]
@@ -317,6 +332,213 @@ def fill(out,Cov,Lab,W,H):
         rem-=len(new)
         if not new: break
 
+# ---- Version 2.0: node geometry (3.5.1, 4.8) and planar blocks (5.1.5) ----
+MAXD=65535
+def geom_fail(msg): raise Exception("GEOM: "+msg)
+def decode_geometry(pay,W,H):   # -> the blocks (x, y, log2, disparity, gx, gy) in drawing order (4.7)
+    if len(pay) < 10: geom_fail("geometry header is truncated")
+    r=R(pay); r.u32(); mbl=r.u8(); ps=r.u8(); bc=r.u32()
+    if mbl > 8: geom_fail("max_block_log2 exceeds 8")
+    if ps > 15: geom_fail("precision_shift exceeds 15")
+    if bc > W*H: geom_fail("block_count exceeds the node's pixels")
+    A=ArithDecoder(pay[10:])
+    if not A.ok(): geom_fail(A.error)
+    bit=A.bit; se=A.se
+    split_ctx=[[Ctx() for _ in range(3)] for _ in range(8)]; present_ctx=[Ctx() for _ in range(3)]
+    disp_ctx=[SeCtx() for _ in range(6)]; gx_ctx=[SeCtx() for _ in range(3)]; gy_ctx=[SeCtx() for _ in range(3)]
+    above=[None]*W; left=[None]*H           # leaf records (log2, present, d, gx, gy, Ax, Ay); None = NO_LEAF
+    prev=[0,0,0]; blocks=[]
+    def pdisp(L,X,Y):
+        v=L[2]+((L[3]*(X-L[5])+L[4]*(Y-L[6])+2048)>>12)
+        return 0 if v<0 else (MAXD if v>MAXD else v)
+    def combine(V):
+        if len(V)==1: return V[0]
+        if len(V)==2: return (V[0]+V[1])>>1
+        return max(min(V[0],V[1]),min(max(V[0],V[1]),V[2]))
+    def node(x,y,l):
+        if x>=W or y>=H: return
+        Lf=left[y]; Ab=above[x]
+        split=0
+        if l>0:
+            k=(Lf is not None and Lf[0]<l)+(Ab is not None and Ab[0]<l)
+            split=bit(split_ctx[l-1][k])
+        if split:
+            h=1<<(l-1); node(x,y,l-1); node(x+h,y,l-1); node(x,y+h,l-1); node(x+h,y+h,l-1); return
+        present=bit(present_ctx[(Lf is not None and not Lf[1])+(Ab is not None and not Ab[1])])
+        size=1<<l; xe=min(x+size,W); ye=min(y+size,H)
+        ax=(x+xe)*8; ay=(y+ye)*8
+        if present:
+            if len(blocks)>=bc: geom_fail("geometry has more blocks than its block_count")
+            cands=[Lf,Ab,above[x+size] if x+size<W else None]
+            D=[];GX=[];GY=[]
+            for L in cands:
+                if L is None or not L[1]: continue
+                D.append(pdisp(L,ax,ay)); GX.append(L[3]); GY.append(L[4])
+            if not D: pd,pgx,pgy=prev; cls=0
+            else:
+                pd=combine(D); pgx=combine(GX); pgy=combine(GY)
+                if len(D)==1: cls=1
+                else:
+                    sp=max(D)-min(D); cls=2 if sp<=2 else (3 if sp<=16 else (4 if sp<=128 else 5))
+            dd=pd+se(disp_ctx[cls])*(1<<ps)
+            gx=gy=0
+            if l>=2:
+                gs=ps+8+1-l; gc=0 if l<=3 else (1 if l<=5 else 2)
+                gx=pgx+se(gx_ctx[gc])*(1<<gs); gy=pgy+se(gy_ctx[gc])*(1<<gs)
+            if A.error: geom_fail(A.error)
+            if dd<0 or dd>MAXD or abs(gx)>1<<24 or abs(gy)>1<<24:
+                geom_fail("geometry block at (%d, %d) has a plane out of range"%(x,y))
+            blocks.append((x,y,l,dd,gx,gy)); prev[0]=dd; prev[1]=gx; prev[2]=gy
+            rec=(l,1,dd,gx,gy,ax,ay)
+        else: rec=(l,0)
+        for i in range(x,xe): above[i]=rec
+        for j in range(y,ye): left[j]=rec
+    root=1<<mbl
+    for y in range(0,H,root):
+        for x in range(0,W,root): node(x,y,mbl)
+    if not A.finish(): geom_fail(A.error)
+    if len(blocks)!=bc: geom_fail("geometry holds %d blocks, header says %d"%(len(blocks),bc))
+    mask=(1<<mbl)-1
+    blocks.sort(key=lambda b:(b[3],b[1]>>mbl,b[0]>>mbl,morton(b[0]&mask,b[1]&mask)))
+    return blocks
+
+PK_MASK=255|255<<20|255<<40; PK_HALF=128|128<<20|128<<40     # a pixel packed as R | G << 20 | B << 40
+def packed_sources(img,W,H):    # the image packed, and packed with a border of one clamped pixel
+    pk=[r|g<<20|b<<40 for (r,g,b) in img]
+    pad=[]
+    for j in range(-1,H+1):
+        row=pk[min(max(j,0),H-1)*W:][:W]
+        pad.append(row[0]); pad.extend(row); pad.append(row[-1])
+    return pk,pad
+def project_point(P,X,Y,D):
+    m,e=P
+    q0=m[0]*X+m[1]*Y+m[2]*16+e[0]*D
+    q1=m[3]*X+m[4]*Y+m[5]*16+e[1]*D
+    q2=m[6]*X+m[7]*Y+m[8]*16+e[2]*D
+    if q2<=0: return None
+    px=(32*q0+q2)//(2*q2); py=(32*q1+q2)//(2*q2)
+    if abs(px)>1<<30 or abs(py)>1<<30: return None
+    return (px,py,min((D<<40)//q2,(1<<24)-1))
+def round_div(n,d): return (2*n+d)//(2*d)
+def k_range(r,a,lo,hi,n):       # the k in [0, n) with lo <= r + a * k < hi
+    if a>0: k0=-((r-lo)//a); k1=-((r-hi)//a)
+    elif a<0: b=-a; k0=(r-hi)//b+1; k1=(r-lo)//b+1
+    else: return (0,n) if lo<=r<hi else (0,0)
+    return max(k0,0),min(k1,n)
+def place_planar(B,P,W,H):      # planar_warp() and place_planar() of 5.1.5; None: NOT_DRAWN
+    x,y,l,d,gx,gy=B
+    size=1<<l; sx1=min(x+size,W); sy1=min(y+size,H)
+    ax=(x+sx1)*8; ay=(y+sy1)*8; hx=(sx1-x)*8; hy=(sy1-y)*8
+    pts=[]
+    for (X,Y) in ((ax,ay),(ax+hx,ay),(ax-hx,ay),(ax,ay+hy),(ax,ay-hy)):
+        v=d+((gx*(X-ax)+gy*(Y-ay)+2048)>>12)
+        p=project_point(P,X,Y,0 if v<0 else (MAXD if v>MAXD else v))
+        if p is None: return None
+        pts.append(p)
+    C,XP,XM,YP,YM=pts
+    sxx=XP[0]-XM[0]; sxy=XP[1]-XM[1]; syx=YP[0]-YM[0]; syy=YP[1]-YM[1]
+    if abs(sxx)>32*hx or abs(sxy)>32*hx or abs(syx)>32*hy or abs(syy)>32*hy: return None
+    det=sxx*syy-syx*sxy
+    if det<=0: return None
+    la=C[2]; ldx=XP[2]-XM[2]; ldy=YP[2]-YM[2]
+    wx=2*hx; wy=2*hy
+    uxx=round_div((wx*syy)<<16,det); uxy=round_div((-wx*syx)<<16,det)
+    uyx=round_div((-wy*sxy)<<16,det); uyy=round_div((wy*sxx)<<16,det)
+    if max(abs(uxx),abs(uxy),abs(uyx),abs(uyy))>1<<20: return None
+    ex=abs(sxx)+abs(syx); ey=abs(sxy)+abs(syy)
+    X0=max((2*C[0]-ex)//32-1,0); X1=min((2*C[0]+ex)//32+2,W)
+    Y0=max((2*C[1]-ey)//32-1,0); Y1=min((2*C[1]+ey)//32+2,H)
+    if X0>=X1 or Y0>=Y1: return None
+    LS=1<<40
+    cx=min(max(round_div(ldx*uxx*wy+ldy*uyx*wx,wx*wy),-LS),LS)
+    cy=min(max(round_div(ldx*uxy*wy+ldy*uyy*wx,wx*wy),-LS),LS)
+    dx0=16*X0+8-C[0]; dy0=16*Y0+8-C[1]
+    SX0=(ax<<16)+uxx*dx0+uxy*dy0; SY0=(ay<<16)+uyx*dx0+uyy*dy0
+    L0=(la<<16)+cx*dx0+cy*dy0
+    return (X0,X1,Y0,Y1,SX0,SY0,L0,uxx,uxy,uyx,uyy,cx,cy,x<<20,sx1<<20,y<<20,sy1<<20)
+def draw_planar(B,P,rs,W,H,pk,pad,rgb,lab,cov):
+    pl=place_planar(B,P,W,H)
+    if pl is None: return
+    X0,X1,Y0,Y1,SX0,SY0,L0,uxx,uxy,uyx,uyy,cx,cy,lox,hix,loy,hiy=pl
+    n=X1-X0; a=16*uxx; c=16*uyx; e=16*cx
+    PW=W+2; HALF=1<<19; RND=PK_HALF; MASK=PK_MASK
+    for Y in range(Y0,Y1):
+        dy=Y-Y0
+        rx=SX0+16*uxy*dy; ry=SY0+16*uyy*dy; rl=L0+16*cy*dy
+        ka,kb=k_range(rx,a,lox,hix,n)         # per row, exactly the pixels whose source is in the block
+        if ka>=kb: continue
+        kc,kd=k_range(ry,c,loy,hiy,n)
+        if kc>ka: ka=kc
+        if kd<kb: kb=kd
+        if ka>=kb: continue
+        cnt=kb-ka; i0=Y*W+X0+ka; i1=i0+cnt
+        sx=rx+a*ka; sy=ry+c*ka; L=rl+e*ka
+        cov[i0:i1]=[1]*cnt
+        la=L>>24; lb=(L+e*(cnt-1))>>24       # the label is linear along the row: clamp only if an end is outside
+        if 0<=la<=MAXD and 0<=lb<=MAXD: lab[i0:i1]=[(L+e*k)>>24 for k in range(cnt)]
+        else: lab[i0:i1]=[min(max((L+e*k)>>24,0),MAXD) for k in range(cnt)]
+        if rs==0:
+            rgb[i0:i1]=[pk[((sy+c*k)>>20)*W+((sx+a*k)>>20)] for k in range(cnt)]
+        else:
+            vals=[]; app=vals.append
+            for k in range(cnt):
+                tx=(sx-HALF)>>16; ty=(sy-HALF)>>16
+                fx=tx&15; fy=ty&15; gx=16-fx
+                b=((ty>>4)+1)*PW+(tx>>4)+1; b2=b+PW
+                app((((16-fy)*(gx*pad[b]+fx*pad[b+1])+fy*(gx*pad[b2]+fx*pad[b2+1])+RND)>>8)&MASK)
+                sx+=a; sy+=c
+            rgb[i0:i1]=vals
+def resolve_packed(sc,rgb,lab,cov,Wt,N):  # 5.3.4 on packed layers; -> packed picture, Coverage, Labels, uncovered
+    out=[0]*N; Cov=[0]*N; Lab=[0]*N; unc=0
+    if sc==2:
+        r0,r1=rgb; l0s,l1s=lab; c0s,c1s=cov; w0,w1=Wt
+        for i in range(N):
+            c0=c0s[i]; c1=c1s[i]
+            if c0 and c1:
+                l0=l0s[i]; l1=l1s[i]
+                if l1>l0: L=l1; o=l0
+                else: L=l0; o=l1
+                if L-o <= (L>>4)+16: out[i]=((w0*r0[i]+w1*r1[i]+PK_HALF)>>8)&PK_MASK
+                else: out[i]=r1[i] if l1>l0 else r0[i]
+                Cov[i]=1; Lab[i]=L
+            elif c0: out[i]=r0[i]; Cov[i]=1; Lab[i]=l0s[i]
+            elif c1: out[i]=r1[i]; Cov[i]=1; Lab[i]=l1s[i]
+            else: unc+=1
+        return out,Cov,Lab,unc
+    for i in range(N):
+        near=-1; L=0
+        for s in range(sc):
+            if cov[s][i] and (near<0 or lab[s][i]>L): near=s; L=lab[s][i]
+        if near<0: unc+=1; continue
+        Cov[i]=1; Lab[i]=L
+        sm=0; tot=0; parts=0
+        for s in range(sc):
+            if cov[s][i] and same(lab[s][i],L): sm+=Wt[s]*rgb[s][i]; tot+=Wt[s]; parts+=1
+        if parts==1: out[i]=rgb[near][i]
+        elif tot==256: out[i]=((sm+PK_HALF)>>8)&PK_MASK
+        else:
+            hf=tot>>1                        # the fields of sm hold Sum[c] <= 3 * 256 * 255 < 2^20
+            out[i]=(((sm&0xFFFFF)+hf)//tot)|((((sm>>20)&0xFFFFF)+hf)//tot)<<20|(((sm>>40)+hf)//tot)<<40
+    return out,Cov,Lab,unc
+def synth_planar(face,blocks,srcs,T,W,H,exact,T2=0,alpha=0):   # blocks[s]: source s's geometry, in drawing order
+    sc=face["sc"]
+    assert not (sc==2 and T2)                            # t2 must be 0 for a two-source face (5)
+    if exact: assert len(exact)==sc                      # the frame's params must fit the face (3.7)
+    if not any(blocks): return list(srcs[0][0]), None   # srcs[s]: (image, packed, padded)
+    PP=[exact[s] if exact else blend(face["ends"][s],T,T2) for s in range(sc)]
+    W1=min(max((T+128)>>8,1),255); Wt=[256-W1,W1]
+    if sc==3:
+        w1=min(max((T+128)>>8,1),254); w2=min(max((T2+128)>>8,1),255-w1); Wt=[256-w1-w2,w1,w2]
+    N=W*H
+    rgb=[[0]*N for _ in range(sc)]; lab=[[0]*N for _ in range(sc)]; cov=[[0]*N for _ in range(sc)]
+    for s in range(sc):
+        _,pk,pad=srcs[s]
+        for B in blocks[s]: draw_planar(B,PP[s],face["rs"],W,H,pk,pad,rgb[s],lab[s],cov[s])
+    out,Cov,Lab,unc=resolve_packed(sc,rgb,lab,cov,Wt,N)
+    out=[(p&255,(p>>20)&255,(p>>40)&255) for p in out]
+    if unc and not alpha: fill(out,Cov,Lab,W,H)     # streams with alpha: no fill (5.8)
+    return out, Cov
+
 def apply_patch(pay,img,W,H):
     r=R(pay); r.u32(); tl=r.u8(); n=r.u32(); assert 3<=tl<=6
     side=1<<tl; across=(W+side-1)>>tl; total=across*((H+side-1)>>tl)
@@ -344,8 +566,19 @@ AL=hdr["alpha"]; cache={}
 def node_img(i):
     if i not in cache: cache[i]=decode_node(nodes[i],W,H,AL)
     return cache[i]
+gcache={}; pcache={}
+def geometry(i):
+    assert i in hdr["geoms"], "node %d has no geometry (GEOM)" % i
+    if i not in gcache: gcache[i]=decode_geometry(hdr["geoms"][i],W,H)
+    return gcache[i]
+def packed_img(i):
+    if i not in pcache: img=node_img(i)[0]; pcache[i]=(img,)+packed_sources(img,W,H)
+    return pcache[i]
 def view(face,T,pp,T2):
-    img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
+    if face["mm"]==2:
+        blocks=[geometry(n) for n in face["ids"]]      # planar_blocks() (5): source after source
+        img,Cov=synth_planar(face,blocks,[packed_img(n) for n in face["ids"]],T,W,H,pp,T2,AL)
+    else: img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
     return img, (node_img(face["ids"][0])[1] if Cov is None else [255 if c else 0 for c in Cov])
 def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
     if not AL: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
