@@ -522,7 +522,8 @@ ProjectiveParams planar_view(double sx, double sy, double tx, double ty, std::in
   return p;
 }
 
-mm::bs::Block plane(int x, int y, int log2, std::uint16_t disparity, std::int32_t gx = 0, std::int32_t gy = 0) {
+mm::bs::Block plane(int x, int y, int log2, std::uint16_t disparity, std::int32_t gx = 0,
+                    std::int32_t gy = 0) {
   mm::bs::Block b;
   b.x = std::uint16_t(x);
   b.y = std::uint16_t(y);
@@ -560,9 +561,9 @@ mm::RgbImage texture(int w, int h, int seed) {
 // the other nodes.
 struct PlanarSpec {
   std::uint32_t width = 16, height = 16;
-  std::vector<NodeGeometry> geometry;  // node i's GEOM (node_id set to i)
-  std::vector<mm::RgbImage> images;    // node i's keyframe; a texture where missing
-  mm::bs::Face face;                   // node_ids, resampling, endpoints
+  std::vector<NodeGeometry> geometry;      // node i's GEOM (node_id set to i)
+  std::vector<mm::RgbImage> images;        // node i's keyframe; a texture where missing
+  mm::bs::Face face;                       // node_ids, resampling, endpoints
   std::vector<mm::bs::FrameRecord> views;  // t, t2, projective; frame_index set here
   // Invalid streams: writes what goes before (true) and after (false) node
   // i's NODE instead of its GEOM after it.
@@ -646,7 +647,8 @@ std::set<PlanarFate> fates_of(const PlanarSpec& s) {
       NodeGeometry g;
       mm::bs::write_geometry(s.geometry[s.face.node_ids[std::size_t(src)]], s.width, s.height, &g);
       for (const mm::bs::Block& b : g.blocks)
-        fates.insert(mm::conformance::planar_fate(b, int(s.width), int(s.height), fp.sources[src].projective));
+        fates.insert(
+            mm::conformance::planar_fate(b, int(s.width), int(s.height), fp.sources[src].projective));
     }
   }
   return fates;
@@ -777,11 +779,12 @@ void write_hand_made_geometry_streams(Suite& suite) {
   };
   {
     PlanarSpec s;
-    s.geometry = {geometry_of(3, 0,
-                              {plane(0, 0, 3, 65535, kGradMax, 0), plane(8, 0, 3, 0, -kGradMax, -kGradMax),
-                               plane(0, 8, 2, 0), plane(4, 8, 2, 65535, 0, kGradMax),
-                               plane(4, 12, 2, 40000, -kGradMax, kGradMax), plane(8, 8, 3, 20000, 1000, -1000)}),
-                  geometry_of(4, 0, {plane(0, 0, 4, 1000)})};
+    s.geometry = {
+        geometry_of(3, 0,
+                    {plane(0, 0, 3, 65535, kGradMax, 0), plane(8, 0, 3, 0, -kGradMax, -kGradMax),
+                     plane(0, 8, 2, 0), plane(4, 8, 2, 65535, 0, kGradMax),
+                     plane(4, 12, 2, 40000, -kGradMax, kGradMax), plane(8, 8, 3, 20000, 1000, -1000)}),
+        geometry_of(4, 0, {plane(0, 0, 4, 1000)})};
     s.face.node_ids = {0, 1, 0};
     s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
     // e = 2^18: disparity 65535 moves a point 4 px.
@@ -802,9 +805,10 @@ void write_hand_made_geometry_streams(Suite& suite) {
   {
     PlanarSpec s;
     const auto four = [](int a) {
-      return geometry_of(3, 0,
-                         {plane(0, 0, 3, std::uint16_t(500 + a), 300, -200), plane(8, 0, 3, std::uint16_t(1500 + a)),
-                          plane(0, 8, 3, std::uint16_t(800 + a), -300, 0), plane(8, 8, 3, std::uint16_t(2000 + a), 0, 300)});
+      return geometry_of(
+          3, 0,
+          {plane(0, 0, 3, std::uint16_t(500 + a), 300, -200), plane(8, 0, 3, std::uint16_t(1500 + a)),
+           plane(0, 8, 3, std::uint16_t(800 + a), -300, 0), plane(8, 8, 3, std::uint16_t(2000 + a), 0, 300)});
     };
     s.geometry = {four(0), four(100)};
     s.face.node_ids = {0, 1, 0};
@@ -836,21 +840,24 @@ void write_hand_made_geometry_streams(Suite& suite) {
     std::vector<mm::bs::Block> pixels;
     for (int y = 0; y < 10; ++y)
       for (int x = 0; x < 12; ++x)
-        if ((x + y) % 5 != 0) pixels.push_back(plane(x, y, 0, std::uint16_t(std::min(((x * 7 + y * 3) % 3) * 32768, 65535))));
-    s.geometry = {geometry_of(0, 15, pixels),
-                  geometry_of(4, 15,
-                              {plane(0, 0, 3, 32768, kGradMax, -kGradMax / 2), plane(8, 0, 2, 65535, -kGradMax, 0),
-                               plane(8, 4, 2, 0, 0, kGradMax), plane(0, 8, 3, 40000, 1 << 22, 1 << 23)})};
+        if ((x + y) % 5 != 0)
+          pixels.push_back(plane(x, y, 0, std::uint16_t(std::min(((x * 7 + y * 3) % 3) * 32768, 65535))));
+    s.geometry = {
+        geometry_of(0, 15, pixels),
+        geometry_of(4, 15,
+                    {plane(0, 0, 3, 32768, kGradMax, -kGradMax / 2), plane(8, 0, 2, 65535, -kGradMax, 0),
+                     plane(8, 4, 2, 0, 0, kGradMax), plane(0, 8, 3, 40000, 1 << 22, 1 << 23)})};
     s.face.node_ids = {0, 1, 0};
     s.face.resampling = 0;
     s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
     s.face.endpoints[0][1] = planar_view(1, 1, 1.5, 0.5, 1 << 17);
     s.face.endpoints[1][0] = planar_view(1, 1, -1.5, -0.5, -(1 << 17));
     s.views = {view(16384), view(49152)};
-    valid("planar_precision_15",
-          "2.0 by hand: precision_shift 15 (disparity steps of 32768, gradient steps of 2^21 and 2^22); node 0 "
-          "max_block_log2 0 (1x1 roots: no split flags), node 1 16-pixel roots clipped to 12x10; nearest",
-          s);
+    valid(
+        "planar_precision_15",
+        "2.0 by hand: precision_shift 15 (disparity steps of 32768, gradient steps of 2^21 and 2^22); node 0 "
+        "max_block_log2 0 (1x1 roots: no split flags), node 1 16-pixel roots clipped to 12x10; nearest",
+        s);
   }
   {
     PlanarSpec s;
@@ -858,7 +865,8 @@ void write_hand_made_geometry_streams(Suite& suite) {
     for (int y = 0; y < 16; y += 4)
       for (int x = 0; x < 16; x += 4)
         if (x != 12 || y != 0)
-          blocks.push_back(plane(x, y, 2, std::uint16_t(300 + 40 * x + 25 * y), (x - 6) * 500, (y - 6) * 300));
+          blocks.push_back(
+              plane(x, y, 2, std::uint16_t(300 + 40 * x + 25 * y), (x - 6) * 500, (y - 6) * 300));
     s.geometry = {geometry_of(4, 2, blocks)};
     s.face.node_ids = {0, 0, 0};
     s.face.resampling = 0;
@@ -924,9 +932,11 @@ void write_geometry_lattice_stream(Suite& suite) {
     std::vector<ProjectiveParams> params;
     if (t.exact)
       for (int a = 0; a < 3; ++a)
-        if (!mm::enc::planar_params(grid.cameras[std::size_t(a)], at(t.w1, t.w2), gs.unit, params.emplace_back()))
+        if (!mm::enc::planar_params(grid.cameras[std::size_t(a)], at(t.w1, t.w2), gs.unit,
+                                    params.emplace_back()))
           throw std::runtime_error("planar_lattice: view params out of range");
-    s.views.push_back(view(std::uint32_t(std::lround(t.w1 * 65536)), params, std::uint32_t(std::lround(t.w2 * 65536))));
+    s.views.push_back(
+        view(std::uint32_t(std::lround(t.w1 * 65536)), params, std::uint32_t(std::lround(t.w2 * 65536))));
   }
   const Bytes b = planar_stream(s);
   suite.valid("planar_lattice",
@@ -943,9 +953,9 @@ PlanarSpec small_planar() {
   PlanarSpec s;
   s.width = s.height = 4;
   for (int i = 0; i < 2; ++i)
-    s.geometry.push_back(geometry_of(2, 0,
-                                     {plane(0, 0, 1, std::uint16_t(100 + i)), plane(2, 0, 1, 200, 10, 0),
-                                      plane(0, 2, 1, 300, 0, -10)}));
+    s.geometry.push_back(geometry_of(
+        2, 0,
+        {plane(0, 0, 1, std::uint16_t(100 + i)), plane(2, 0, 1, 200, 10, 0), plane(0, 2, 1, 300, 0, -10)}));
   s.face.node_ids = {0, 1, 0};
   for (auto& row : s.face.endpoints)
     for (auto& p : row) p = mm::bs::identity_projective();
@@ -993,7 +1003,8 @@ Bytes crafted_geometry(std::uint32_t block_count, int precision_shift,
 
 // The root (no neighbours: split context 0, disparity class 0, gradient
 // class 0) as one present block with residuals rd, rx, ry.
-std::function<void(mm::bs::ArithEncoder&, mm::bs::geometry::Contexts&)> one_block(std::int32_t rd, std::int32_t rx,
+std::function<void(mm::bs::ArithEncoder&, mm::bs::geometry::Contexts&)> one_block(std::int32_t rd,
+                                                                                  std::int32_t rx,
                                                                                   std::int32_t ry) {
   return [=](mm::bs::ArithEncoder& e, mm::bs::geometry::Contexts& c) {
     e.bit(c.split[1][0], 0);
@@ -1086,7 +1097,8 @@ void write_invalid_geometry(Suite& suite) {
                 with_geometry_payload([](Bytes& p) { put_u32(p, 6, 2); }));
   suite.invalid("geometry_arith_first_byte", "GEOM arithmetic-coded data whose first byte is 1, not 0",
                 with_geometry_payload([](Bytes& p) { p[kGeometryHeaderSize] = 1; }));
-  suite.invalid("geometry_arith_ff", "GEOM arithmetic-coded data 00 FF FF FF FF (a code value past the range)",
+  suite.invalid("geometry_arith_ff",
+                "GEOM arithmetic-coded data 00 FF FF FF FF (a code value past the range)",
                 with_geometry_payload([](Bytes& p) {
                   p.resize(kGeometryHeaderSize);
                   p.insert(p.end(), {0x00, 0xFF, 0xFF, 0xFF, 0xFF});
@@ -1099,21 +1111,23 @@ void write_invalid_geometry(Suite& suite) {
                 with_geometry_payload([](Bytes& p) { p.push_back(0); }));
   suite.invalid("geometry_value_too_large",
                 "GEOM disparity residual whose exp-Golomb prefix has 25 ones (at most 24)",
-                with_crafted_geometry(crafted_geometry(1, 0, [](mm::bs::ArithEncoder& e, mm::bs::geometry::Contexts& c) {
-                  e.bit(c.split[1][0], 0);
-                  e.bit(c.present[0], 1);
-                  e.bit(c.disparity[0].nonzero, 1);
-                  e.bit(c.disparity[0].sign, 0);
-                  for (int n = 0; n < 25; ++n)
-                    e.bit(c.disparity[0].mag.prefix[std::min(n, mm::bs::kArithEgPrefixContexts - 1)], 1);
-                  e.bit(c.disparity[0].mag.prefix[mm::bs::kArithEgPrefixContexts - 1], 0);
-                })));
+                with_crafted_geometry(
+                    crafted_geometry(1, 0, [](mm::bs::ArithEncoder& e, mm::bs::geometry::Contexts& c) {
+                      e.bit(c.split[1][0], 0);
+                      e.bit(c.present[0], 1);
+                      e.bit(c.disparity[0].nonzero, 1);
+                      e.bit(c.disparity[0].sign, 0);
+                      for (int n = 0; n < 25; ++n)
+                        e.bit(c.disparity[0].mag.prefix[std::min(n, mm::bs::kArithEgPrefixContexts - 1)], 1);
+                      e.bit(c.disparity[0].mag.prefix[mm::bs::kArithEgPrefixContexts - 1], 0);
+                    })));
   suite.invalid("geometry_disparity_negative", "a GEOM plane of disparity -1 (predicted 0, residual -1)",
                 with_crafted_geometry(crafted_geometry(1, 0, one_block(-1, 0, 0))));
   suite.invalid("geometry_disparity_65536",
                 "a GEOM plane of disparity 65536 (precision_shift 4: predicted 0, residual 4096)",
                 with_crafted_geometry(crafted_geometry(1, 4, one_block(4096, 0, 0))));
-  suite.invalid("geometry_gradient_outside", "a GEOM plane of gradient_y -(2^24 + 2^7) (residual -(2^17 + 1) in steps of 2^7)",
+  suite.invalid("geometry_gradient_outside",
+                "a GEOM plane of gradient_y -(2^24 + 2^7) (residual -(2^17 + 1) in steps of 2^7)",
                 with_crafted_geometry(crafted_geometry(1, 0, one_block(5, 0, -((1 << 17) + 1)))));
 }
 
@@ -1130,9 +1144,11 @@ void write_invalid_planar_faces(Suite& suite) {
   };
   // face_id, source_count, two node ids, then motion_model, resampling, max_block_log2.
   constexpr std::size_t motion_at = 4 + 1 + 8;
-  suite.invalid("planar_face_block_log2", "a planar face with max_block_log2 3 (a planar face has no quadtree)",
+  suite.invalid("planar_face_block_log2",
+                "a planar face with max_block_log2 3 (a planar face has no quadtree)",
                 with_face([](Bytes& p) { p[motion_at + 2] = 3; }));
-  suite.invalid("planar_face_trailing", "a planar face with a byte after its endpoints (a planar face has no block list)",
+  suite.invalid("planar_face_trailing",
+                "a planar face with a byte after its endpoints (a planar face has no block list)",
                 with_face([](Bytes& p) { p.push_back(0); }));
   suite.invalid("motion_model_3", "a face of motion_model 3", with_face([](Bytes& p) { p[motion_at] = 3; }));
   {

@@ -7,8 +7,8 @@
 // checked against them.
 #pragma once
 
-#include <cstdint>
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -20,15 +20,15 @@
 namespace mm::conformance {
 
 enum class PlanarFate {
-  drawn,            // inside the frame
-  drawn_clipped,    // drawn, its parallelogram partly outside the frame
-  drawn_shrunk,     // drawn smaller than the source by more than 2 along an axis
-  behind_camera,    // a point with q2 <= 0
-  far_out,          // a point beyond 2^26 px
-  stretched,        // a span beyond 16 x
-  folded,           // det <= 0
-  shrunk_too_far,   // |U| beyond 2^20 (more than 16 source px per px)
-  outside_frame,    // lands wholly outside the frame
+  drawn,           // inside the frame
+  drawn_clipped,   // drawn, its parallelogram partly outside the frame
+  drawn_shrunk,    // drawn smaller than the source by more than 2 along an axis
+  behind_camera,   // a point with q2 <= 0
+  far_out,         // a point beyond 2^26 px
+  stretched,       // a span beyond 16 x
+  folded,          // det <= 0
+  shrunk_too_far,  // |U| beyond 2^20 (more than 16 source px per px)
+  outside_frame,   // lands wholly outside the frame
 };
 
 inline const char* fate_name(PlanarFate f) {
@@ -54,7 +54,8 @@ inline std::int64_t abs64(std::int64_t v) {
 // same size.
 inline PlanarFate planar_fate(const bs::Block& b, int width, int height, const bs::ProjectiveParams& p) {
   const std::int64_t size = std::int64_t(1) << b.size_log2;
-  const std::int64_t x1 = std::min<std::int64_t>(b.x + size, width), y1 = std::min<std::int64_t>(b.y + size, height);
+  const std::int64_t x1 = std::min<std::int64_t>(b.x + size, width),
+                     y1 = std::min<std::int64_t>(b.y + size, height);
   const std::int64_t ax = (b.x + x1) * 8, ay = (b.y + y1) * 8, hx = (x1 - b.x) * 8, hy = (y1 - b.y) * 8;
   const std::int64_t px[5] = {ax, ax + hx, ax - hx, ax, ax}, py[5] = {ay, ay, ay, ay + hy, ay - hy};
   std::int64_t ox[5], oy[5];
@@ -97,8 +98,9 @@ inline PlanarFate planar_fate(const bs::Block& b, int width, int height, const b
   // The inverse map's entries, as place_planar rounds them.
   const auto round_div = [](std::int64_t n, std::int64_t d) { return bs::floor_div(2 * n + d, 2 * d); };
   const std::int64_t sx = 2 * w.half_x, sy = 2 * w.half_y;
-  const std::int64_t u[4] = {round_div((sx * w.span_yy) << 16, w.det), round_div(-(sx * w.span_yx) << 16, w.det),
-                             round_div(-(sy * w.span_xy) << 16, w.det), round_div((sy * w.span_xx) << 16, w.det)};
+  const std::int64_t u[4] = {
+      round_div((sx * w.span_yy) << 16, w.det), round_div(-(sx * w.span_yx) << 16, w.det),
+      round_div(-(sy * w.span_xy) << 16, w.det), round_div((sy * w.span_xx) << 16, w.det)};
   std::int64_t most = 0;
   for (std::int64_t v : u) most = std::max(most, abs64(v));
   if (most > core::kMaxSourceStep) {

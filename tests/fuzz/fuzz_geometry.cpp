@@ -65,7 +65,8 @@ void check_parsed(const NodeGeometry& g, std::uint32_t width, std::uint32_t heig
     const std::uint32_t size = 1u << b.size_log2;
     if (b.x >= width || b.y >= height || b.size_log2 > g.max_block_log2 || b.x % size || b.y % size)
       fail("read_geometry returned a block that is not a quadtree node of the image");
-    if (b.source != 0 || b.parallax != b.disparity) fail("read_geometry returned a block's source or parallax");
+    if (b.source != 0 || b.parallax != b.disparity)
+      fail("read_geometry returned a block's source or parallax");
     if (std::abs(b.gradient_x) > mm::bs::kMaxGradient || std::abs(b.gradient_y) > mm::bs::kMaxGradient)
       fail("read_geometry returned a gradient out of range");
     if (b.size_log2 < mm::bs::kGradientMinLog2 && (b.gradient_x || b.gradient_y))
@@ -80,7 +81,8 @@ void check_parsed(const NodeGeometry& g, std::uint32_t width, std::uint32_t heig
 void draw(const NodeGeometry& g, std::uint32_t width, std::uint32_t height, const ProjectiveParams& params,
           bool bilinear) {
   const mm::RgbImage src = pattern(width, height, 0), src1 = pattern(width, height, 1);
-  const mm::core::Resampling resampling = bilinear ? mm::core::Resampling::bilinear : mm::core::Resampling::nearest;
+  const mm::core::Resampling resampling =
+      bilinear ? mm::core::Resampling::bilinear : mm::core::Resampling::nearest;
   mm::core::Canvas canvas;
   canvas.reset(int(width), int(height), 1);
   const mm::core::LayerPointers layer = canvas.pointers(0);
@@ -88,10 +90,11 @@ void draw(const NodeGeometry& g, std::uint32_t width, std::uint32_t height, cons
   sp.projective = params;
   for (const Block& b : g.blocks) {
     mm::core::PlacedBlock placed;
-    if (!mm::core::place_block(b, src, mm::bs::kMotionModelPlanar, sp, resampling, int(width), int(height), placed))
+    if (!mm::core::place_block(b, src, mm::bs::kMotionModelPlanar, sp, resampling, int(width), int(height),
+                               placed))
       continue;
-    if (!placed.warped || placed.x0 < 0 || placed.y0 < 0 || placed.x1 > int(width) || placed.y1 > int(height) ||
-        placed.x0 >= placed.x1 || placed.y0 >= placed.y1)
+    if (!placed.warped || placed.x0 < 0 || placed.y0 < 0 || placed.x1 > int(width) ||
+        placed.y1 > int(height) || placed.x0 >= placed.x1 || placed.y0 >= placed.y1)
       fail("place_block placed a planar block outside the frame or empty");
     mm::core::draw_placed(placed, placed.y0, placed.y1, src, layer);
   }
@@ -144,7 +147,8 @@ void exercise(const std::uint8_t* data, std::size_t size, std::uint32_t width, s
 // Plain mode: a quadtree from the input's bytes, written by the harness.
 class PlainTree {
  public:
-  PlainTree(mm::bs::ByteReader& r, std::uint32_t width, std::uint32_t height) : r_(r), w_(width), h_(height) {}
+  PlainTree(mm::bs::ByteReader& r, std::uint32_t width, std::uint32_t height)
+      : r_(r), w_(width), h_(height) {}
 
   void node(std::uint32_t x, std::uint32_t y, int log2, NodeGeometry& g) {
     if (x >= w_ || y >= h_) return;
@@ -190,7 +194,8 @@ void check_quantised(const NodeGeometry& asked, const NodeGeometry& coded) {
     });
     if (it == coded.blocks.end()) fail("write_geometry lost a block");
     const std::int64_t dstep = std::int64_t(1) << asked.precision_shift;
-    if (std::abs(std::int64_t(it->disparity) - a.disparity) > dstep) fail("write_geometry misquantised a disparity");
+    if (std::abs(std::int64_t(it->disparity) - a.disparity) > dstep)
+      fail("write_geometry misquantised a disparity");
     if (a.size_log2 < mm::bs::kGradientMinLog2) continue;
     const std::int64_t gstep = std::int64_t(1) << mm::bs::gradient_shift(asked.precision_shift, a.size_log2);
     const auto clamp = [](std::int32_t v) {
@@ -237,7 +242,8 @@ void stream(const std::uint8_t* data, std::size_t size) {
   std::vector<mm::bs::Face> faces(map.faces.size());
   std::vector<bool> planar(map.faces.size(), false);
   for (std::uint32_t id = 0; id < map.faces.size(); ++id)
-    planar[id] = map.faces[id].payload && mm::bs::read_face(map.faces[id], h, h.node_count, faces[id], error) &&
+    planar[id] = map.faces[id].payload &&
+                 mm::bs::read_face(map.faces[id], h, h.node_count, faces[id], error) &&
                  faces[id].motion_model == mm::bs::kMotionModelPlanar;
   for (std::uint32_t node = 0; node < map.geometries.size(); ++node) {
     const mm::bs::ChunkRef& c = map.geometries[node];

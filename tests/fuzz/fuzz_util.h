@@ -194,7 +194,8 @@ struct GeometryParams {
 
   static int step_bits(int i) { return i < 9 ? (i % 3 == 2 ? 13 : 3) : 9; }
   static std::int64_t limit(int i) {
-    return i < 9 ? (i % 3 == 2 ? bs::kMaxProjectiveShift : bs::kMaxProjectiveLinear) : bs::kMaxProjectiveEpipole;
+    return i < 9 ? (i % 3 == 2 ? bs::kMaxProjectiveShift : bs::kMaxProjectiveLinear)
+                 : bs::kMaxProjectiveEpipole;
   }
   // m0..m8, e0..e2.
   static void fields(const bs::ProjectiveParams& p, std::int64_t (&f)[12]) {

@@ -82,7 +82,8 @@ class PlainWalk {
         return;
       }
     bool inside = false;
-    for (const mm::bs::Block& b : g_.blocks) inside |= b.x >= x && b.x < x + size && b.y >= y && b.y < y + size;
+    for (const mm::bs::Block& b : g_.blocks)
+      inside |= b.x >= x && b.x < x + size && b.y >= y && b.y < y + size;
     out_.u8(inside ? 1 : 0);
     if (!inside) return;
     const std::uint32_t half = size / 2;
@@ -145,7 +146,8 @@ void write_geometry_seeds(const fs::path& dir, const std::string& stem, const mm
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...\n",
+                 argv[0]);
     return 2;
   }
   const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3], geometries = argv[4];
