@@ -141,7 +141,11 @@ void write_csv(const std::string& file, const std::vector<std::vector<std::strin
 }
 
 void plot(const std::string& csv, const std::string& png) {
-  const std::string args = " " + quote(MM_BENCH_PLOT_PY) + " " + quote(csv) + " -o " + quote(png);
+  // Appended piece by piece: `" " + quote(...)` (operator+(const char*, string&&))
+  // trips GCC 12's -Wrestrict false positive at -O3.
+  std::string args;
+  for (const std::string& word : {quote(MM_BENCH_PLOT_PY), quote(csv), std::string("-o"), quote(png)})
+    args.append(" ").append(word);
   // Debian's python3-matplotlib is for /usr/bin/python3, which a python3
   // earlier on PATH (a virtualenv, pyenv) may not see.
   for (const char* python : {"python3", "/usr/bin/python3"})

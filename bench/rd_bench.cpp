@@ -1,7 +1,8 @@
 // mm_rd_bench: rate-distortion of our codec against x265, x264 and libaom-av1
-// on mmscene camera paths. Each path is rendered once; every codec encodes the
-// same PNGs at several quality settings, every stream is decoded back to RGB
-// and measured by one function (sequence_psnr) against those PNGs, and our
+// on mmscene camera paths and on sequences rendered elsewhere (--scene-dir,
+// e.g. Blender). Each path is rendered once; every codec encodes the same PNGs
+// at several quality settings, every stream is decoded back to RGB and
+// measured by one function (sequence_psnr) against those PNGs, and our
 // codec's BD-rate against each peer is printed per path. A benchmark, not a
 // test: it prints figures and fails only when a command fails.
 #include "rd_bench.h"
@@ -20,6 +21,7 @@ constexpr double kFps = 30;  // mmenc's default --fps; the peers get the same -f
 struct Options {
   std::string out = "rd-bench", size = "640x360", pix_fmt = "yuv420p", ffmpeg = "ffmpeg", csv, bin;
   std::vector<std::string> paths = {"slide", "orbit", "dolly", "pan"}, peers = {"x265", "x264", "aom"};
+  std::vector<std::string> scene_dirs;  // --scene-dir: renders in mmenc's input layout
   int frames = 96, supersample = 1, points = 0;
   bool keep = false;
 };
@@ -42,11 +44,37 @@ std::vector<T> spread(const std::vector<T>& ladder, int n) {
   return out;
 }
 
+// The peers' input and decode, as print_method says it.
+std::string peer_method(const std::string& pix_fmt) {
+  if (pix_fmt == "gbrp")
+    return "RGB coded as it is, no YCbCr matrix and no chroma subsampling: x265 and libaom-av1 -pix_fmt gbrp "
+           "(GBR 4:4:4, identity matrix), x264 as libx264rgb -pix_fmt rgb24 (GBR 4:4:4 too); every stream "
+           "is checked to decode to gbrp, which reaches rgb24 by rearranging bytes";
+  return "-pix_fmt " + pix_fmt +
+         " (ffmpeg's default BT.601 limited-range conversion; decoded to rgb24 with -sws_flags "
+         "bicubic+accurate_rnd+full_chroma_int, i.e. interpolated chroma)";
+}
+
+std::string dir_name(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "DIR/"
+  return fs::absolute(p).lexically_normal().filename().string();
+}
+
 void print_method(const Options& o) {
-  std::string paths;
+  std::string paths, dirs;
   for (const std::string& s : o.paths) paths += (paths.empty() ? "" : ",") + s;
+  for (const std::string& d : o.scene_dirs) dirs += (dirs.empty() ? "" : ", ") + dir_name(d) + " (" + d + ")";
+  std::string material;
+  if (!o.paths.empty())
+    material = "mmscene paths " + paths + "; " + o.size + ", " + std::to_string(o.frames) + " frames at " +
+               general(kFps) + " fps, mmscene --supersample " + std::to_string(o.supersample);
+  if (!o.scene_dirs.empty())
+    material += (material.empty() ? "" : "; ") + std::string("rendered sequences ") + dirs +
+                ": their own size, every frame with its files, at " + general(kFps) + " fps";
   std::printf(
-      "RD benchmark: paths %s; %s, %d frames at %g fps, mmscene --supersample %d\n"
+      "RD benchmark: %s\n"
+      "  peers' pixel format: %s\n"
       "  rate: size of the stream file in bits / frames (ours: the whole .mmv; peers: raw .265/.264 "
       "bitstreams, .ivf for aom: 32 + 12 bytes per frame of container)\n"
       "  PSNR: RGB, peak 255, from the squared error summed over all frames, pixels and channels, "
@@ -58,13 +86,11 @@ void print_method(const Options& o) {
       "  mmdec: mmdec --psnr's own figure (ours only)\n"
       "  ours: mmenc --quality Q (AV1 keyframes) --psnr-target T (adaptive keyframes), defaults "
       "otherwise; single-threaded\n"
-      "  peers: ffmpeg from the same PNGs, -pix_fmt %s (ffmpeg's default BT.601 limited-range "
-      "conversion; decoded to rgb24 with -sws_flags bicubic+accurate_rnd+full_chroma_int, i.e. "
-      "interpolated chroma); x265 and x264 -preset medium -crf (their default threading, all cores), "
-      "libaom-av1 -cpu-used 6 -row-mt 1 -threads 2 -crf -b:v 0; all with their default GOP (one "
-      "keyframe in the sequence)\n"
+      "  peers: ffmpeg from the same PNGs, %s; x265 and x264 -preset medium -crf (their default "
+      "threading, all cores), libaom-av1 -cpu-used 6 -row-mt 1 -threads 2 -crf -b:v 0; all with their "
+      "default GOP (one keyframe in the sequence)\n"
       "  enc s: wall time of the encoder command (including reading the input)\n",
-      paths.c_str(), o.size.c_str(), o.frames, kFps, o.supersample, o.pix_fmt.c_str());
+      material.c_str(), o.pix_fmt.c_str(), peer_method(o.pix_fmt).c_str());
   std::fflush(stdout);
 }
 
@@ -77,8 +103,12 @@ void progress(const std::string& path, const RdPoint& p) {
 
 PathResult bench_path(const Options& o, Scene scene, const Tools& tools, const std::vector<Peer>& peers) {
   const std::string dir = o.out + "/" + scene.path;
-  scene.dir = dir + "/scene";
-  prepare_scene(tools.mmscene, scene, o.keep);
+  if (scene.source.empty()) {
+    scene.dir = dir + "/scene";
+    prepare_scene(tools.mmscene, scene, o.keep);
+  } else {
+    prepare_scene_dir(scene, dir + "/input");  // the directory given is only read
+  }
   const Job job{scene, tools, o.pix_fmt, o.keep};
   PathResult r;
   r.scene = scene;
@@ -99,8 +129,8 @@ PathResult bench_path(const Options& o, Scene scene, const Tools& tools, const s
     r.bd.emplace_back(peer.name, bd_rate(r.curve(peer.name), r.curve("ours")));
   }
   if (!o.keep) {
-    fs::remove_all(dir + "/scene");
-    fs::remove_all(dir + "/work");  // the format checks' directory, empty by now
+    if (scene.source.empty()) fs::remove_all(dir + "/scene");  // our render, never a --scene-dir
+    fs::remove_all(dir + "/work");                             // the format checks' directory, empty by now
   }
   return r;
 }
@@ -118,18 +148,33 @@ int run_bench(const Options& o) {
   capture(quote(o.ffmpeg) + " -hide_banner -version");  // fails early, naming it, if missing
   std::vector<Peer> peers;
   for (const std::string& name : o.peers) {
-    const std::vector<Peer> all = all_peers();
+    const std::vector<Peer> all = all_peers(o.pix_fmt);
     const auto p = std::find_if(all.begin(), all.end(), [&](const Peer& q) { return q.name == name; });
     if (p == all.end()) throw std::runtime_error("--peers: unknown peer '" + name + "' (x265, x264, aom)");
     peers.push_back(*p);
   }
+  // The names in the tables, one per path or directory, each its own work directory.
+  std::vector<std::string> names = o.paths;
+  for (const std::string& d : o.scene_dirs) {
+    if (!fs::is_regular_file(fs::path(d) / "transforms.json"))
+      throw std::runtime_error("--scene-dir " + d + ": no transforms.json in it");
+    names.push_back(dir_name(d));
+  }
+  if (names.empty()) throw std::runtime_error("nothing to measure: no --paths and no --scene-dir");
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[i] == names[j])
+        throw std::runtime_error("two paths or --scene-dir directories named '" + names[i] +
+                                 "' (the tables and the work directory name them by it)");
   fs::create_directories(o.out);
   const std::string csv = o.csv.empty() ? o.out + "/rd.csv" : o.csv, png = o.out + "/rd.png";
   print_method(o);
   std::vector<PathResult> results;
-  for (const std::string& path : o.paths) {
-    scene.path = path;
-    results.push_back(bench_path(o, scene, tools, peers));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    Scene here = scene;
+    here.path = names[i];
+    if (i >= o.paths.size()) here.source = o.scene_dirs[i - o.paths.size()];
+    results.push_back(bench_path(o, here, tools, peers));
     print_path_table(results.back());
     write_rd_csv(csv, results);  // after every path, so an interrupted run keeps what it measured
   }
@@ -146,17 +191,28 @@ int main(int argc, char** argv) {
   mm::bench::Options o;
   CLI::App app{
       "mm_rd_bench: rate-distortion of the morph-map codec against x265, x264 and libaom-av1 (ffmpeg) on "
-      "mmscene camera paths.\nRenders each path, encodes it at several qualities with every codec, decodes, "
+      "mmscene camera paths and on sequences rendered elsewhere (--scene-dir).\nRenders each path, encodes "
+      "it at several qualities with every codec, decodes, "
       "measures RGB PSNR against the original PNGs with one function, prints a table per path and the "
       "BD-rate of ours against each peer; writes a CSV and DIR/rd.png (plot.py). Progress on stderr, "
       "tables on stdout."};
   app.add_option("-o,--out", o.out, "Work directory (renders, streams, rd.csv, rd.png)")
       ->capture_default_str();
-  app.add_option("--paths", o.paths, "Camera paths, comma-separated (mmscene --path)")
+  app.add_option("--paths", o.paths,
+                 "Camera paths, comma-separated (mmscene --path: slide, orbit, dolly, pan, walk, ...); "
+                 "none by default when --scene-dir is given")
       ->delimiter(',')
       ->capture_default_str();
-  app.add_option("--size", o.size, "Frame size WxH")->capture_default_str();
-  app.add_option("--frames", o.frames, "Frames per path")
+  app.add_option(
+         "--scene-dir", o.scene_dirs,
+         "An already-rendered sequence instead of (or after) the mmscene paths: DIR in the layout "
+         "mmenc reads (DIR/transforms.json, docs/input.md; scripts/render-blender writes it). "
+         "Named by DIR's basename; its own size, and its frames up to the first whose colour or depth "
+         "file is missing (--size, --frames and --supersample do not apply). Repeatable or "
+         "comma-separated")
+      ->delimiter(',');
+  app.add_option("--size", o.size, "Frame size WxH of the mmscene paths")->capture_default_str();
+  app.add_option("--frames", o.frames, "Frames per mmscene path")
       ->capture_default_str()
       ->check(CLI::Range(2, 100000));
   app.add_option("--supersample", o.supersample,
@@ -168,9 +224,12 @@ int main(int argc, char** argv) {
                  "RD points per codec, spread over each codec's ladder of 7 (0: all; BD-rate needs 4)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
-  app.add_option("--pix-fmt", o.pix_fmt, "Pixel format the peers encode")
+  app.add_option("--pix-fmt", o.pix_fmt,
+                 "Pixel format the peers encode: yuv420p or yuv444p (BT.601 limited range from the PNGs), or "
+                 "gbrp: RGB without conversion or chroma loss (x265 and libaom-av1 -pix_fmt gbrp, x264 as "
+                 "libx264rgb -pix_fmt rgb24), decoded back to RGB without any YCbCr step")
       ->capture_default_str()
-      ->check(CLI::IsMember({"yuv420p", "yuv444p"}));
+      ->check(CLI::IsMember({"yuv420p", "yuv444p", "gbrp"}));
   app.add_option("--peers", o.peers, "Peers, comma-separated: x265, x264, aom")
       ->delimiter(',')
       ->capture_default_str();
@@ -181,6 +240,7 @@ int main(int argc, char** argv) {
   app.add_option("--bin", o.bin, "Directory of mmscene, mmenc, mmdec (default: this program's directory)");
   app.add_option("--ffmpeg", o.ffmpeg, "ffmpeg executable")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (!o.scene_dirs.empty() && app.count("--paths") == 0) o.paths.clear();
   try {
     return mm::bench::run_bench(o);
   } catch (const std::exception& e) {

@@ -1,6 +1,7 @@
 // mm_rd_bench's material and measurements: one mmscene render per camera
-// path (its PNGs, the reference for every codec), the codecs and how one RD
-// point of each is made, and what is measured per path.
+// path, or a sequence rendered elsewhere (--scene-dir, e.g. Blender), whose
+// PNGs are the reference for every codec; the codecs and how one RD point of
+// each is made, and what is measured per path.
 #pragma once
 
 #include <cstdint>
@@ -14,11 +15,14 @@
 namespace mm::bench {
 
 struct Scene {
-  std::string path;  // mmscene --path
+  std::string path;  // mmscene --path, or the --scene-dir directory's basename
+  // --scene-dir: the directory given, whose render is used as it is (size and
+  // frames from its files); empty for an mmscene render.
+  std::string source;
   int width = 640, height = 360, frames = 96;
-  int supersample = 1;  // mmscene --supersample: K x K samples per pixel
+  int supersample = 1;  // mmscene --supersample: K x K samples per pixel (mmscene renders only)
   double fps = 30;
-  std::string dir, transforms;  // mmscene's output directory, its transforms.json
+  std::string dir, transforms;  // the render's directory, the transforms.json the codecs read
   // "-framerate F -start_number S -i 'DIR/images/frame_%05d.png'": ffmpeg's
   // image2 reader over exactly the files of transforms.json, in its order.
   std::string ffmpeg_input;
@@ -28,6 +32,12 @@ struct Scene {
 // Renders the scene with `mmscene` into scene.dir (or, with `reuse`, keeps a
 // matching render there) and loads it. Throws on any failure.
 void prepare_scene(const std::string& mmscene, Scene& scene, bool reuse);
+// Loads the sequence in scene.source (the layout mmenc reads, docs/input.md):
+// the frames of its transforms.json whose colour and depth files exist, up to
+// the first missing one. When some are missing, a transforms.json of those
+// frames alone (absolute paths) is written to `work` (created) for the codecs.
+// Size and frame count come from the files. Throws on any failure.
+void prepare_scene_dir(Scene& scene, const std::string& work);
 
 struct Tools {
   std::string mmscene, mmenc, mmdec, ffmpeg;
@@ -37,7 +47,7 @@ struct Tools {
 struct Job {
   const Scene& scene;
   const Tools& tools;
-  std::string pix_fmt;  // the peers' input pixel format (yuv420p or yuv444p)
+  std::string pix_fmt;  // the peers' pixel format: yuv420p, yuv444p or gbrp (RGB, see all_peers)
   bool keep = false;    // keep decoded frames (otherwise deleted once measured)
 };
 
@@ -69,8 +79,13 @@ struct Peer {
   std::string name, options;  // "x265", encoder options without the quality value
   std::vector<int> crfs;
   std::string muxer, extension;  // a raw bitstream: hevc/.265, h264/.264, ivf/.ivf
+  std::string pix_fmt;           // what ffmpeg hands the encoder (-pix_fmt)
 };
-std::vector<Peer> all_peers();
+// The peers fed `pix_fmt`. For yuv420p and yuv444p every peer gets it. For
+// gbrp the peers code RGB as it is (no YCbCr matrix, no chroma subsampling):
+// x265 and libaom get gbrp (GBR 4:4:4, identity matrix), x264 is libx264rgb
+// fed rgb24 (which it codes as GBR 4:4:4 too).
+std::vector<Peer> all_peers(const std::string& pix_fmt);
 
 // Encode and measure one point in `work` (created). Throw on any failure.
 RdPoint measure_ours(const Job& job, const OursSetting& setting, const std::string& work);

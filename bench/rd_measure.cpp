@@ -115,8 +115,9 @@ std::string ffmpeg(const Job& job) {
 
 // Decodes `stream` to raw rgb24, every decoded frame once (no frames dropped
 // or repeated). The matrix is ffmpeg's default for the stream's tags; the
-// peers' streams are untagged, so it is BT.601 limited range, the same matrix
-// ffmpeg used to make their YUV from the PNGs.
+// peers' YCbCr streams are untagged, so it is BT.601 limited range, the same
+// matrix ffmpeg used to make their YUV from the PNGs. Their gbrp streams are
+// tagged RGB (identity matrix) and decode to gbrp: no matrix at all.
 std::vector<RgbImage> decode_to_rgb24(const Job& job, const fs::path& stream, const fs::path& out) {
   run(ffmpeg(job) + "-i " + quote(stream) + " -fps_mode passthrough " + kMeasureSwsFlags +
       " -f rawvideo -pix_fmt rgb24 " + quote(out));
@@ -150,6 +151,32 @@ double ffmpeg_psnr(const Job& job, const std::string& test_input, const std::str
   }
 }
 
+// The pixel format ffmpeg's decoder gives for `stream`, from the input
+// stream's line "Video: CODEC (...), FMT(...)" ("" when it is not found).
+std::string decoded_pix_fmt(const Job& job, const fs::path& stream) {
+  const std::string output = capture(quote(job.tools.ffmpeg) + " -nostdin -hide_banner -loglevel info -i " +
+                                     quote(stream) + " -frames:v 1 -f null - 2>&1");
+  const std::size_t video = output.find("Video: ");
+  if (video == std::string::npos) return "";
+  const std::string line = output.substr(video, output.find('\n', video) - video);
+  for (const char* format : {"yuv420p", "yuv444p", "gbrp"}) {
+    const std::string f = format;
+    if (line.find(", " + f + "(") != std::string::npos || line.find(", " + f + ",") != std::string::npos)
+      return f;
+  }
+  return line;
+}
+
+// The reference frames (`images`, s.width x s.height) and ffmpeg's reader of them.
+void load_frames(Scene& s, const std::vector<fs::path>& images) {
+  s.ffmpeg_input = image2_input(images, s.fps);
+  s.reference = read_images(images);
+  for (std::size_t i = 0; i < images.size(); ++i)
+    if (s.reference[i].width != s.width || s.reference[i].height != s.height)
+      throw std::runtime_error(images[i].string() + ": not " + std::to_string(s.width) + "x" +
+                               std::to_string(s.height));
+}
+
 }  // namespace
 
 void prepare_scene(const std::string& mmscene, Scene& s, bool reuse) {
@@ -172,12 +199,65 @@ void prepare_scene(const std::string& mmscene, Scene& s, bool reuse) {
   if (images.size() != std::size_t(s.frames))
     throw std::runtime_error(s.transforms + ": " + std::to_string(images.size()) + " frames, asked for " +
                              std::to_string(s.frames));
-  s.ffmpeg_input = image2_input(images, s.fps);
-  s.reference = read_images(images);
-  for (std::size_t i = 0; i < images.size(); ++i)
-    if (s.reference[i].width != s.width || s.reference[i].height != s.height)
-      throw std::runtime_error(images[i].string() + ": not " + std::to_string(s.width) + "x" +
-                               std::to_string(s.height));
+  load_frames(s, images);
+}
+
+void prepare_scene_dir(Scene& s, const std::string& work) {
+  s.dir = s.source;
+  const std::string given = s.source + "/transforms.json";
+  nlohmann::json doc = read_json(given);
+  if (!doc.contains("frames") || !doc.at("frames").is_array() || doc.at("frames").empty())
+    throw std::runtime_error(given + ": no frames");
+  const nlohmann::json& all = doc.at("frames");
+  // A frame's files as mmenc finds them (docs/input.md): relative to the
+  // JSON's directory; a colour path without extension that names no file gets ".png".
+  auto resolve = [&](const nlohmann::json& frame, const char* key, bool colour) {
+    if (!frame.contains(key) || !frame.at(key).is_string())
+      throw std::runtime_error(given + ": a frame without " + key);
+    fs::path p(frame.at(key).get<std::string>());
+    if (p.is_relative()) p = fs::path(s.source) / p;
+    if (colour && !fs::exists(p) && p.extension().empty()) p += ".png";
+    return fs::absolute(p).lexically_normal();
+  };
+  std::vector<fs::path> images, depths;
+  for (const nlohmann::json& frame : all) {
+    const fs::path image = resolve(frame, "file_path", true),
+                   depth = resolve(frame, "depth_file_path", false);
+    if (!fs::is_regular_file(image) || !fs::is_regular_file(depth)) break;
+    images.push_back(image);
+    depths.push_back(depth);
+  }
+  if (images.size() < 2)
+    throw std::runtime_error(given + ": " + std::to_string(images.size()) +
+                             " frames with both colour and depth files (at least 2 needed)");
+  s.frames = int(images.size());
+  if (images.size() == all.size()) {
+    s.transforms = given;
+  } else {
+    std::fprintf(stderr, "[%s] %zu of the %zu frames of %s have their files; using frames 0..%zu\n",
+                 s.path.c_str(), images.size(), all.size(), given.c_str(), images.size() - 1);
+    nlohmann::json frames = nlohmann::json::array();
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      nlohmann::json frame = all[i];
+      frame["file_path"] = images[i].string();
+      frame["depth_file_path"] = depths[i].string();
+      frames.push_back(std::move(frame));
+    }
+    doc["frames"] = std::move(frames);
+    fs::create_directories(work);
+    s.transforms = work + "/transforms.json";
+    std::ofstream out(s.transforms);
+    out << doc.dump(1) << "\n";
+    if (!out) throw std::runtime_error(s.transforms + ": cannot write");
+  }
+  const cv::Mat first = cv::imread(images.front().string(), cv::IMREAD_UNCHANGED);
+  if (first.empty()) throw std::runtime_error(images.front().string() + ": cannot read the image");
+  s.width = first.cols;
+  s.height = first.rows;
+  s.supersample = 0;  // not an mmscene render
+  std::fprintf(stderr, "[%s] %d frames at %dx%d from %s\n", s.path.c_str(), s.frames, s.width, s.height,
+               s.source.c_str());
+  load_frames(s, images);
 }
 
 std::vector<OursSetting> ours_ladder() {
@@ -191,16 +271,19 @@ std::vector<OursSetting> ours_ladder() {
   return {{5, 24}, {20, 26}, {35, 28}, {50, 30}, {65, 32}, {80, 34}, {95, 36}};
 }
 
-std::vector<Peer> all_peers() {
+std::vector<Peer> all_peers(const std::string& pix_fmt) {
   const std::vector<int> x26x = {15, 21, 27, 33, 39, 45, 51};
+  const bool rgb = pix_fmt == "gbrp";
   return {
-      {"x265", "-c:v libx265 -preset medium -x265-params log-level=error", x26x, "hevc", "265"},
-      {"x264", "-c:v libx264 -preset medium", x26x, "h264", "264"},
+      {"x265", "-c:v libx265 -preset medium -x265-params log-level=error", x26x, "hevc", "265", pix_fmt},
+      {"x264", rgb ? "-c:v libx264rgb -preset medium" : "-c:v libx264 -preset medium", x26x, "h264", "264",
+       rgb ? "rgb24" : pix_fmt},
       {"aom",
        "-c:v libaom-av1 -cpu-used 6 -row-mt 1 -threads 2 -b:v 0",
        {15, 23, 31, 39, 47, 55, 63},
        "ivf",
-       "ivf"},
+       "ivf",
+       pix_fmt},
   };
 }
 
@@ -244,9 +327,14 @@ RdPoint measure_peer(const Job& job, const Peer& peer, int crf, const std::strin
   p.codec = peer.name;
   p.setting = "crf" + std::to_string(crf);
   p.encode_seconds =
-      run(ffmpeg(job) + job.scene.ffmpeg_input + " -pix_fmt " + job.pix_fmt + " " + peer.options + " -crf " +
+      run(ffmpeg(job) + job.scene.ffmpeg_input + " -pix_fmt " + peer.pix_fmt + " " + peer.options + " -crf " +
           std::to_string(crf) + " -f " + peer.muxer + " " + quote(stream));
   set_rate(p, stream, job.scene);
+  // The stream must decode to the format it was made from (for gbrp: planar
+  // RGB, which reaches rgb24 by rearranging bytes; no YCbCr on the way).
+  const std::string decoded = decoded_pix_fmt(job, stream);
+  if (decoded != job.pix_fmt)
+    throw std::runtime_error(stream + ": ffmpeg decodes it as '" + decoded + "', not " + job.pix_fmt);
   p.psnr = sequence_psnr(decode_to_rgb24(job, stream, base + ".rgb"), job.scene.reference);
   p.psnr_ffmpeg = ffmpeg_psnr(job, "-i " + quote(stream), "");
   return p;

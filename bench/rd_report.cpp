@@ -1,5 +1,6 @@
 // What mm_rd_bench prints and writes: a table per path, the BD-rate summary
 // and a CSV of everything, which plot.py draws.
+#include <algorithm>
 #include <cstdio>
 
 #include "rd_bench.h"
@@ -25,10 +26,12 @@ std::vector<RatePoint> PathResult::curve(const std::string& codec) const {
 
 void print_path_table(const PathResult& r) {
   const Scene& s = r.scene;
+  const std::string origin =
+      s.source.empty() ? "supersample " + std::to_string(s.supersample) : "rendered in " + s.source;
   std::printf(
-      "\n== %s: %dx%d (supersample %d), %d frames at %g fps; peers fed %s (that round trip alone, no coding: "
+      "\n== %s: %dx%d (%s), %d frames at %g fps; peers fed %s (that round trip alone, no coding: "
       "%s dB)\n",
-      s.path.c_str(), s.width, s.height, s.supersample, s.frames, s.fps, r.pix_fmt.c_str(),
+      s.path.c_str(), s.width, s.height, origin.c_str(), s.frames, s.fps, r.pix_fmt.c_str(),
       fixed(r.format_ceiling_psnr, 2).c_str());
   std::printf("%-5s %-9s %9s %8s %8s %9s %8s %7s  %s\n", "codec", "setting", "kbit/s", "bpp", "PSNR",
               "ffmpeg", "mmdec", "enc s", "note");
@@ -43,12 +46,15 @@ void print_path_table(const PathResult& r) {
 void print_bd_table(const std::vector<PathResult>& results, const std::vector<std::string>& peers) {
   std::printf(
       "\n== BD-rate of ours against each peer (VCEG-M33, log-rate cubic in RGB PSNR; negative = ours "
-      "needs less rate), [overlapping PSNR interval, dB]\n");
-  std::printf("%-7s", "path");
+      "needs less rate), [overlapping PSNR interval, dB]; peers fed %s\n",
+      results.empty() ? "-" : results.front().pix_fmt.c_str());
+  int width = 7;
+  for (const PathResult& r : results) width = std::max(width, int(r.scene.path.size()));
+  std::printf("%-*s", width, "path");
   for (const std::string& peer : peers) std::printf(" %-24s", peer.c_str());
   std::printf("\n");
   for (const PathResult& r : results) {
-    std::printf("%-7s", r.scene.path.c_str());
+    std::printf("%-*s", width, r.scene.path.c_str());
     for (const std::string& peer : peers) {
       std::string cell = "-";
       for (const auto& [name, bd] : r.bd)
@@ -65,19 +71,20 @@ void write_rd_csv(const std::string& file, const std::vector<PathResult>& result
       {"record",      "path",          "width",          "height",        "supersample", "frames",
        "fps",         "pix_fmt",       "codec",          "setting",       "bytes",       "kbps",
        "bpp",         "psnr_db",       "psnr_ffmpeg_db", "psnr_mmdec_db", "encode_s",    "note",
-       "bd_rate_pct", "overlap_lo_db", "overlap_hi_db",  "bd_failure"}};
+       "bd_rate_pct", "overlap_lo_db", "overlap_hi_db",  "bd_failure",    "source"}};
   for (const PathResult& r : results) {
     const Scene& s = r.scene;
     const std::vector<std::string> common = {s.path,
                                              std::to_string(s.width),
                                              std::to_string(s.height),
-                                             std::to_string(s.supersample),
+                                             s.source.empty() ? std::to_string(s.supersample) : "",
                                              std::to_string(s.frames),
                                              fixed(s.fps, 3),
                                              r.pix_fmt};
     auto add = [&](std::vector<std::string> fields) {
       fields.insert(fields.begin() + 1, common.begin(), common.end());
       fields.resize(rows[0].size());
+      fields.back() = s.source;  // a --scene-dir's directory; empty for an mmscene render
       rows.push_back(fields);
     };
     add({"ceiling", r.pix_fmt, "round trip", "", "", "", fixed(r.format_ceiling_psnr, 4, "")});
