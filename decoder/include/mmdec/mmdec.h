@@ -167,7 +167,7 @@ typedef struct MmdecStreamInfo {
   uint32_t frame_rate_num, frame_rate_den;
   uint32_t node_count, face_count;
   uint32_t version_major, version_minor; /* the stream's: 1.x, or 2.0 with node geometry (GEOM) */
-  uint32_t has_alpha; /* 1: a sprite (SEQH flag alpha, version 1.2) */
+  uint32_t has_alpha;                    /* 1: a sprite (SEQH flag alpha, version 1.2) */
   uint8_t reserved[24];
 } MmdecStreamInfo;
 
