@@ -9,6 +9,7 @@ mm_codec_library(mm_bitstream SOURCES
   src/block_list.cpp
   src/concatenate.cpp
   src/crc32.cpp
+  src/frame_params.cpp
   src/node_geometry.cpp
   src/stream.cpp)
 target_include_directories(mm_bitstream_objects PUBLIC include)

@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "frame_param_coder.h"  // encoder/src: coded frame params as mmenc codes them
 #include "geometry_contexts.h"  // bitstream/src: the GEOM coder's contexts, for crafted payloads
 #include "mm/analysis/stream_md5.h"
 #include "mm/bitstream/alpha_mask.h"
@@ -257,6 +258,20 @@ std::size_t find_chunk(const Bytes& bytes, const char* type) {
     pos += std::size_t(size) + 12;
   }
   throw std::runtime_error(std::string("no chunk ") + type);
+}
+
+// That `want` frame records of the stream have coded params (spec.md 4.10),
+// as a decoder scans it.
+void require_coded(const std::string& name, const Bytes& bytes, std::size_t want) {
+  mm::bs::StreamMap map;
+  std::string error;
+  if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error))
+    throw std::runtime_error(name + ": " + error);
+  std::size_t coded = 0;
+  for (const mm::bs::FrameRecord& f : map.frames) coded += f.params_coded;
+  if (coded != want)
+    throw std::runtime_error(name + ": " + std::to_string(coded) + " coded frame records, not " +
+                             std::to_string(want));
 }
 
 // Camera paths through the encoder: both motion models, both resamplings,
@@ -569,6 +584,8 @@ struct PlanarSpec {
   // i's NODE instead of its GEOM after it.
   std::function<void(mm::bs::StreamWriter&, std::uint32_t, bool)> geometry_hook;
   Bytes face_payload;  // when not empty, the FACE chunk's payload as it is
+  // When view k's entry is not empty, its FRAM chunk's payload as it is.
+  std::vector<Bytes> frame_payloads;
 };
 
 mm::bs::FrameRecord view(std::uint32_t t, std::vector<ProjectiveParams> params = {}, std::uint32_t t2 = 0) {
@@ -609,7 +626,10 @@ Bytes planar_stream(const PlanarSpec& s) {
   for (std::uint32_t k = 0; k < views; ++k) {
     mm::bs::FrameRecord f = s.views[k];
     f.frame_index = 1 + k;
-    w.frame(f);
+    if (k < s.frame_payloads.size() && !s.frame_payloads[k].empty())
+      w.record("FRAM", f.frame_index, s.frame_payloads[k]);
+    else
+      w.frame(f);
   }
   for (std::uint32_t i = 1; i < nodes; ++i) w.frame(mm::bs::node_frame(frame_of(i), i));
   return w.finish();
@@ -944,6 +964,27 @@ void write_geometry_lattice_stream(Suite& suite) {
               "their own params and from blended endpoints, one at node 2 itself (t2 = 1)",
               b);
   print_geometry(b);
+  // The same views, every one with its own params, coded as mmenc codes a
+  // lattice's (the three-source blend of 4.10.1).
+  mm::bs::Face face = s.face;
+  face.motion_model = mm::bs::kMotionModelPlanar;
+  mm::enc::FrameParamCoder coder(face, w, h);
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    mm::bs::FrameRecord& v = s.views[k];
+    v.projective.clear();
+    for (int a = 0; a < 3; ++a)
+      if (!mm::enc::planar_params(grid.cameras[std::size_t(a)], at(targets[k].w1, targets[k].w2), gs.unit,
+                                  v.projective.emplace_back()))
+        throw std::runtime_error("planar_lattice_coded_params: view params out of range");
+    v.params_coded = true;
+    v.param_shifts = coder.code(v.t, v.t2, v.projective);
+  }
+  const Bytes coded = planar_stream(s);
+  require_coded("planar_lattice_coded_params", coded, targets.size());
+  suite.valid("planar_lattice_coded_params",
+              "2.1: planar_lattice with every view's own params, coded against the three-source blend of the "
+              "endpoints and the views before",
+              coded);
 }
 
 // --- Invalid 2.0 streams. The base: 4x4 frames, two nodes with three 2x2
@@ -1264,6 +1305,199 @@ void write_invalid_records(Suite& suite) {
 
 }  // namespace
 
+// --- Coded frame params (version 2.1, spec.md 4.10).
+
+// The FRAM count byte's offset in a frame record's payload: frame_index,
+// frame_type, ref_id, t, t2 come first.
+constexpr std::size_t kFrameCountByte = 17;
+
+// A view's exact params made to what a decoder reads when they are coded
+// with `shifts` after the views before it (the history is `state`).
+void code_view(mm::bs::FaceParamState& state, mm::bs::FrameRecord& v,
+               const std::array<std::uint8_t, 3>& shifts, bool coded) {
+  if (coded) {
+    if (!mm::bs::quantise_frame_params(state, v.t, v.t2, v.projective.data(), shifts, v.projective.data()))
+      throw std::runtime_error("coded view params do not fit their steps");
+    v.params_coded = true;
+    v.param_shifts = shifts;
+  }
+  mm::bs::record_frame_params(state, v.t, v.t2, v.projective.data());
+}
+
+// Two 16x16 nodes of four 8x8 planes; the views move along a curve, so their
+// params leave the endpoints' blend.
+PlanarSpec coded_params_arc() {
+  PlanarSpec s;
+  for (int i = 0; i < 2; ++i)
+    s.geometry.push_back(
+        geometry_of(4, 0,
+                    {plane(0, 0, 3, std::uint16_t(1000 + 400 * i), 50, -20), plane(8, 0, 3, 2000),
+                     plane(0, 8, 3, 3000, 0, 100), plane(8, 8, 3, std::uint16_t(500 + 90 * i))}));
+  s.face.node_ids = {0, 1, 0};
+  const std::int64_t ex = std::int64_t(1) << 22;
+  const auto along = [&](int source, double t) {
+    const double sign = source == 0 ? 1 : -1, u = source == 0 ? t : 1 - t;
+    return planar_view(1 + 0.02 * t * (1 - t), 1 - 0.01 * t * (1 - t), -2 * sign * u + 0.3 * t * (1 - t),
+                       0.5 * sign * u, std::llround(-sign * ex * u), std::llround(ex * 0.1 * t * (1 - t)),
+                       std::llround(ex * 0.01 * u));
+  };
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      s.face.endpoints[std::size_t(a)][std::size_t(b)] = along(a, b == a ? a : 1 - a);
+  s.face.endpoints[0][0] = s.face.endpoints[1][1] = mm::bs::identity_projective();
+  s.face.endpoints[0][1] = along(0, 1);
+  s.face.endpoints[1][0] = along(1, 0);
+  for (std::uint32_t k = 1; k <= 7; ++k) {
+    const double t = k / 8.0;
+    s.views.push_back(view(std::uint32_t(k * 8192), {along(0, t), along(1, t)}));
+  }
+  return s;
+}
+
+void write_coded_params_streams(Suite& suite) {
+  {
+    PlanarSpec s = coded_params_arc();
+    mm::bs::FaceParamState state = mm::bs::face_param_state(s.face);
+    state.usable = true;
+    // History 0, 1 and 2 (coded and raw frames both feed it), a view
+    // without params (not in the history), the smallest and the largest
+    // steps, and a view exactly at its prediction (every residual 0).
+    code_view(state, s.views[0], {0, 0, 0}, true);
+    code_view(state, s.views[1], {4, 12, 2}, true);
+    code_view(state, s.views[2], {}, false);
+    s.views[3].projective.clear();
+    code_view(state, s.views[4], {24, 24, 24}, true);
+    code_view(state, s.views[5], {8, 16, 8}, true);
+    mm::bs::predict_frame_params(state, s.views[6].t, 0, s.views[6].projective.data());
+    code_view(state, s.views[6], {3, 3, 3}, true);
+    const Bytes b = planar_stream(s);
+    require_coded("planar_coded_params", b, 5);
+    suite.valid(
+        "planar_coded_params",
+        "2.1: a planar arc whose views' params are coded against their prediction: histories of 0, 1 and "
+        "2 frames, a raw frame and one without params between coded ones, steps 2^0 to 2^24, one view "
+        "at its prediction",
+        b);
+  }
+}
+
+// The small planar stream whose view (frame 1) has the FRAM payload that
+// `code` writes after the common fields: a count byte, then anything.
+Bytes with_view_payload(std::uint8_t count_byte, const std::function<void(mm::bs::ByteWriter&)>& rest) {
+  PlanarSpec s = small_planar();
+  mm::bs::ByteWriter w;
+  w.u32(1);      // frame_index
+  w.u8(1);       // face frame
+  w.u32(0);      // face 0
+  w.u32(32768);  // t
+  w.u32(0);      // t2
+  w.u8(count_byte);
+  rest(w);
+  s.frame_payloads = {std::move(w.data())};
+  return planar_stream(s);
+}
+
+// A coded_params() payload: the three shifts, then residuals per source and
+// coefficient (with the decoder's contexts: one signed set per class).
+Bytes coded_payload(const std::array<std::uint32_t, 3>& shifts, const std::vector<std::int32_t>& residuals) {
+  mm::bs::ArithEncoder e;
+  mm::bs::SignedContexts ctx[mm::bs::kParamClassCount];
+  for (std::uint32_t k : shifts) e.bits(k, 5);
+  for (std::size_t i = 0; i < residuals.size(); ++i)
+    e.se(ctx[mm::bs::param_class(int(i % mm::bs::kParamCoefficients))], residuals[i]);
+  return e.finish();
+}
+
+Bytes with_coded_view(const Bytes& payload, std::uint8_t count = 2, std::int64_t size_delta = 0) {
+  return with_view_payload(std::uint8_t(mm::bs::kParamsCodedFlag | count), [&](mm::bs::ByteWriter& w) {
+    w.u32(std::uint32_t(std::int64_t(payload.size()) + size_delta));
+    w.bytes(payload);
+    w.u32(0);  // hole_patch_count
+  });
+}
+
+void write_invalid_coded_params(Suite& suite) {
+  const std::vector<std::int32_t> zeros(24, 0);
+  const Bytes good = coded_payload({0, 0, 0}, zeros);
+  if (first_error(with_coded_view(good), nullptr) != "")
+    throw std::runtime_error("the coded-params base stream does not decode");
+  {
+    // A version 1 stream: its first face frame's count byte with bit 7.
+    Bytes b = encode(render(mm::scene::PathKind::slide, 60, 3, 16, 16), [](auto& s) {
+      s.keyint = 2;
+      s.keyframe.lossless = true;
+    });
+    std::size_t pos = mm::bs::kFileHeaderSize;
+    const auto is_face_frame = [&] {
+      return std::equal(b.begin() + std::ptrdiff_t(pos) + 4, b.begin() + std::ptrdiff_t(pos) + 8, "FRAM") &&
+             b[pos + 8 + 4] == 1;
+    };
+    while (!is_face_frame()) {
+      pos += 12 + (std::size_t(b[pos]) | std::size_t(b[pos + 1]) << 8 | std::size_t(b[pos + 2]) << 16);
+      if (pos + 12 > b.size()) throw std::runtime_error("coded_params_in_version_1: no face frame");
+    }
+    b[pos + 8 + kFrameCountByte] |= mm::bs::kParamsCodedFlag;
+    reseal(b, pos);
+    suite.invalid("coded_params_in_version_1", "a frame record with params_coded = 1 in a version 1.0 stream",
+                  b);
+  }
+  suite.invalid("coded_params_count_0", "params_coded = 1 with projective_param_count 0",
+                with_coded_view(good, 0));
+  suite.invalid("coded_params_count_3", "coded params for three sources of a two-source face",
+                with_coded_view(coded_payload({0, 0, 0}, std::vector<std::int32_t>(36, 0)), 3));
+  {
+    PlanarSpec s = small_planar();
+    s.face.motion_model = mm::bs::kMotionModelPlanar;
+    Bytes face = planar_face_payload(s.face);
+    face[4 + 1 + 4 * 2] = mm::bs::kMotionModelTrajectory;  // after face_id, source_count, node ids
+    s.face_payload = face;
+    mm::bs::ByteWriter w;
+    w.u32(1);
+    w.u8(1);
+    w.u32(0);
+    w.u32(32768);
+    w.u32(0);
+    w.u8(mm::bs::kParamsCodedFlag | 2);
+    w.u32(std::uint32_t(good.size()));
+    w.bytes(good);
+    w.u32(0);
+    s.frame_payloads = {std::move(w.data())};
+    suite.invalid("coded_params_trajectory_face", "coded params for a frame of a motion_model 0 face",
+                  planar_stream(s));
+  }
+  suite.invalid("coded_params_size_past_end", "coded_params_size one byte more than the record holds",
+                with_coded_view(good, 2, 1));
+  suite.invalid("coded_params_shift_25", "a param_shift of 25 (the largest is 24)",
+                with_coded_view(coded_payload({25, 0, 0}, zeros)));
+  {
+    Bytes cut = good;
+    cut.pop_back();
+    suite.invalid("coded_params_arith_cut", "coded_params() one byte short of its end", with_coded_view(cut));
+    Bytes longer = good;
+    longer.push_back(0);
+    suite.invalid("coded_params_arith_trailing", "coded_params() with a byte after its end",
+                  with_coded_view(longer));
+  }
+  {
+    // m[0] of source 0: 2^28 (identity) + (2^25 - 1) * 2^24, far past 2^34.
+    std::vector<std::int32_t> r = zeros;
+    r[0] = mm::bs::kArithMaxSe;
+    suite.invalid("coded_params_out_of_range", "a coded m[0] of 2^28 + (2^25 - 1) * 2^24, beyond 2^34",
+                  with_coded_view(coded_payload({24, 0, 0}, r)));
+  }
+  {
+    // A residual's exp-Golomb prefix of 25 ones.
+    mm::bs::ArithEncoder e;
+    mm::bs::SignedContexts ctx[mm::bs::kParamClassCount];
+    for (int k = 0; k < 3; ++k) e.bits(0, 5);
+    e.bit(ctx[0].nonzero, 1);
+    e.bit(ctx[0].sign, 0);
+    for (int k = 0; k < 25; ++k) e.bit(ctx[0].mag.prefix[std::min(k, mm::bs::kArithEgPrefixContexts - 1)], 1);
+    suite.invalid("coded_params_value_too_large", "a param residual whose exp-Golomb prefix has 25 ones",
+                  with_coded_view(e.finish()));
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: mm_conformance_gen OUT_DIR\n");
@@ -1283,6 +1517,7 @@ int main(int argc, char** argv) {
     write_encoded_geometry_streams(suite);
     write_hand_made_geometry_streams(suite);
     write_geometry_lattice_stream(suite);
+    write_coded_params_streams(suite);
     const Bytes good = encode(slide, [](auto& s) {
       s.keyint = 4;
       s.keyframe.lossless = true;
@@ -1292,6 +1527,7 @@ int main(int argc, char** argv) {
     write_invalid_records(suite);
     write_invalid_geometry(suite);
     write_invalid_planar_faces(suite);
+    write_invalid_coded_params(suite);
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());

@@ -13,6 +13,7 @@ add_library(mm_encoder STATIC
   src/lattice_encoder.cpp
   src/node_geometry_encoder.cpp
   src/planar_sequence.cpp
+  src/frame_param_coder.cpp
   src/priority.cpp
   src/projective_model.cpp
   src/quadtree.cpp

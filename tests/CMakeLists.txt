@@ -26,6 +26,7 @@ mm_add_test(core_scene_test SOURCES core_scene_test.cpp LIBS mm_encoder mm_analy
 mm_add_test(decoder_core_test SOURCES decoder_core_test.cpp LIBS mm_core)
 mm_add_test(planar_block_test SOURCES planar_block_test.cpp LIBS mm_core)
 mm_add_test(bitstream_test SOURCES bitstream_test.cpp LIBS mm_bitstream mm_encoder mm_scene)
+mm_add_test(frame_params_test SOURCES frame_params_test.cpp LIBS mm_bitstream)
 mm_add_test(arith_coder_test SOURCES arith_coder_test.cpp LIBS mm_bitstream)
 mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common mm_analysis)
 mm_add_test(codec_stream_test SOURCES codec_stream_test.cpp LIBS mm_encoder mm_decoder mm_scene)
@@ -80,7 +81,7 @@ mm_add_test(allocation_bound_test SOURCES allocation_bound_test.cpp LIBS mm_bits
 option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
   fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads fuzz_arith
-  fuzz_geometry)
+  fuzz_geometry fuzz_frame_params)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_core mm_bitstream)

@@ -224,13 +224,14 @@ TEST(HolePatch, EncoderSendsTilesOnlyWhereTheyPay) {
   const auto seq = mm::testing::render_museum_sequence(mm::scene::PathKind::orbit, 40, 17, 160, 96);
   const Encoded none = encode(*seq, false), some = encode(*seq, true), priced_out = encode(*seq, true, 1e6);
   EXPECT_EQ(none.stats.patched_frames, 0u);
-  // Node geometry makes both 2.0, which includes 1.1's patches.
+  // Node geometry and coded frame params make both 2.1, which includes
+  // 1.1's patches.
   EXPECT_EQ(none.bytes[8], mm::bs::kVersionMajorGeometry);
-  EXPECT_EQ(none.bytes[9], 0);
+  EXPECT_EQ(none.bytes[9], mm::bs::kVersionMinorCodedParams);
   EXPECT_GT(some.stats.patched_frames, 0u);
   EXPECT_GT(some.stats.bytes_holes, 0u);
   EXPECT_EQ(some.bytes[8], mm::bs::kVersionMajorGeometry);
-  EXPECT_EQ(some.bytes[9], 0);
+  EXPECT_EQ(some.bytes[9], mm::bs::kVersionMinorCodedParams);
   EXPECT_EQ(priced_out.stats.patched_frames, 0u);
   EXPECT_EQ(priced_out.bytes, none.bytes);
   const double p_none = inbetween_psnr(none.bytes, *seq, 16), p_some = inbetween_psnr(some.bytes, *seq, 16);

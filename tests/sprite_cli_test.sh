@@ -16,7 +16,7 @@ oiiotool --info sprite/images/frame_00000.png | grep -q "4 channel" || fail "mms
 grep -q '"sprite": true' sprite/transforms.json || fail "transforms.json does not say sprite"
 version() { echo "$(od -An -tu1 -j8 -N1 "$1" | tr -d ' ').$(od -An -tu1 -j9 -N1 "$1" | tr -d ' ')"; }
 "$bin/mmenc" sprite/transforms.json --alpha -o sprite.mmv --keyint 4 --lossless -q
-[ "$(version sprite.mmv)" = 2.0 ] || fail "a sprite with node geometry must say version 2.0"
+[ "$(version sprite.mmv)" = 2.1 ] || fail "a sprite with node geometry and coded frame params must say version 2.1"
 "$bin/mmenc" sprite/transforms.json --alpha --motion trajectory -o sprite1.mmv --keyint 4 --lossless -q
 [ "$(version sprite1.mmv)" = 1.2 ] || fail "a sprite without node geometry must say version 1.2"
 

@@ -129,9 +129,10 @@ Figures run(mm::scene::PathKind path, bool lossless, std::vector<std::uint8_t>* 
   MmdecStreamInfo info;
   EXPECT_EQ(mmdec_get_info(c, &info), 0);
   EXPECT_EQ(info.has_alpha, 1u);
-  // Node geometry makes it 2.0, which includes 1.2's alpha.
+  // Node geometry and coded frame params make it 2.1, which includes 1.2's
+  // alpha.
   EXPECT_EQ(info.version_major, 2u);
-  EXPECT_EQ(info.version_minor, 0u);
+  EXPECT_EQ(info.version_minor, 1u);
   const mm::RgbImage bg = background();
   mm::analysis::PsnrAccumulator between;
   for (std::uint32_t i = 0; i < info.frame_count; ++i) {

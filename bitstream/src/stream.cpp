@@ -161,6 +161,12 @@ void StreamWriter::face(const Face& f, int zstd_level) {
         write_projective(w, f.endpoints[std::size_t(s)][std::size_t(j)]);
   if (!planar) w.bytes(write_block_list(f, header_.width, header_.height, zstd_level));
   chunk("FACE", f.face_id, w.data());
+  face_params_[f.face_id] = face_param_state(f);
+}
+
+void StreamWriter::record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload) {
+  chunk(type, id, payload);
+  if (std::memcmp(type, "FACE", 4) == 0) face_params_[id] = face_param_state(payload.data(), payload.size());
 }
 
 void StreamWriter::geometry(const NodeGeometry& g) {
@@ -175,8 +181,28 @@ void StreamWriter::frame(const FrameRecord& fr) {
   w.u32(fr.ref_id);
   w.u32(fr.type == FrameType::face ? fr.t : 0);
   w.u32(fr.type == FrameType::face ? fr.t2 : 0);
-  w.u8(std::uint32_t(fr.projective.size()));
-  for (const ProjectiveParams& p : fr.projective) write_projective(w, p);
+  // The params are coded when asked for and representable (a version 2
+  // stream, a face with params for every source, residuals on the steps);
+  // raw otherwise, so what is written is always exactly fr.projective.
+  const std::size_t count = fr.projective.size();
+  FaceParamState* state = nullptr;
+  if (fr.type == FrameType::face && count > 0 && std::uint64_t(fr.t) + fr.t2 <= 65536u) {
+    const auto it = face_params_.find(fr.ref_id);
+    if (it != face_params_.end() && it->second.usable && std::size_t(it->second.source_count) == count)
+      state = &it->second;
+  }
+  std::vector<std::uint8_t> coded;
+  const bool code = fr.params_coded && state && bytes_[8] >= kVersionMajorGeometry &&
+                    write_coded_params(*state, fr.t, fr.t2, fr.projective.data(), fr.param_shifts, coded);
+  w.u8(std::uint32_t(count) | (code ? kParamsCodedFlag : 0u));
+  if (code) {
+    w.u32(std::uint32_t(coded.size()));
+    w.bytes(coded);
+    raise_version_minor_geometry(kVersionMinorCodedParams);
+  } else {
+    for (const ProjectiveParams& p : fr.projective) write_projective(w, p);
+  }
+  if (state) record_frame_params(*state, fr.t, fr.t2, fr.projective.data());
   w.u32(fr.hole_patch_count);
   chunk("FRAM", fr.frame_index, w.data());
 }
@@ -279,11 +305,24 @@ bool StreamScanner::add_frame(const ChunkRef& c, const std::string& where, std::
   f.ref_id = pr.u32();
   f.t = pr.u32();
   f.t2 = pr.u32();
-  const std::uint32_t param_count = pr.u8();
+  const std::uint32_t count_byte = pr.u8();
+  const std::uint32_t param_count = count_byte & ~std::uint32_t(kParamsCodedFlag);
+  f.params_coded = (count_byte & kParamsCodedFlag) != 0;
   if (param_count > 3) return error = where + ": projective_param_count exceeds 3", false;
   f.projective.resize(param_count);
-  for (ProjectiveParams& p : f.projective)
-    if (!read_projective(pr, p)) return error = where + ": projective params out of range", false;
+  const std::uint8_t* coded = nullptr;
+  std::uint32_t coded_size = 0;
+  if (f.params_coded) {
+    if (version_major_ < kVersionMajorGeometry)
+      return error = where + ": coded projective params need a version 2 stream", false;
+    if (param_count == 0)
+      return error = where + ": coded projective params but projective_param_count is 0", false;
+    coded_size = pr.u32();
+    coded = pr.take(coded_size);
+  } else {
+    for (ProjectiveParams& p : f.projective)
+      if (!read_projective(pr, p)) return error = where + ": projective params out of range", false;
+  }
   const std::uint32_t holes = pr.u32();
   if (!pr.ok() || pr.remaining() != 0) return error = where + ": wrong size for a frame record", false;
   const std::string fw = where + " (frame " + std::to_string(f.frame_index) + ")";
@@ -307,9 +346,33 @@ bool StreamScanner::add_frame(const ChunkRef& c, const std::string& where, std::
       return error = fw + ": names face " + std::to_string(f.ref_id) + ", which has not been sent", false;
     if (std::uint64_t(f.t) + f.t2 > 65536u)
       return error = fw + ": t + t2 = " + std::to_string(std::uint64_t(f.t) + f.t2) + " exceeds 65536", false;
+    if (param_count > 0 && !frame_params(f, coded, coded_size, fw, error)) return false;
   }
   const std::uint32_t index = f.frame_index;
   frames_.emplace(index, std::move(f));
+  return true;
+}
+
+bool StreamScanner::frame_params(FrameRecord& f, const std::uint8_t* coded, std::uint32_t coded_size,
+                                 const std::string& where, std::string& error) {
+  auto it = face_params_.find(f.ref_id);
+  if (it == face_params_.end()) {
+    const ChunkRef& face = faces_.at(f.ref_id);
+    it = face_params_.emplace(f.ref_id, face_param_state(face.payload, face.size)).first;
+  }
+  FaceParamState& state = it->second;
+  const bool fits = state.usable && std::size_t(state.source_count) == f.projective.size();
+  if (f.params_coded) {
+    if (!fits)
+      return error = where + ": coded projective params need a face with endpoint params for each source",
+             false;
+    std::string why;
+    if (!read_coded_params(state, f.t, f.t2, coded, coded_size, f.projective.data(), f.param_shifts, why))
+      return error = where + ": coded projective params: " + why, false;
+  }
+  // A frame whose params do not fit its face is rejected when it is decoded
+  // (spec.md 3.7); it is no part of the history.
+  if (fits) record_frame_params(state, f.t, f.t2, f.projective.data());
   return true;
 }
 
@@ -427,6 +490,7 @@ void StreamScanner::resume() {
   geometries_.clear();
   patches_.clear();
   frames_.clear();
+  face_params_.clear();
   records_.clear();
 }
 

@@ -6,6 +6,9 @@
 # keeps pixels packed as R | G << 20 | B << 40 and draws each row of a planar block over
 # the exact range of pixels whose source lies in the block (the same pixels as 5.1.5's
 # per-pixel test, found by integer bounds instead).
+# Version 2.1: a FRAM's params may be coded (params_coded, bit 7 of the count byte) against
+# a prediction from the face's endpoints and its earlier frames (4.10); scan() decodes them
+# with ParamHistory and coded_params() and records every frame that fits its face.
 import ctypes, hashlib, os, struct, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mmdec_arith import ArithDecoder, Ctx, SeCtx
@@ -56,12 +59,73 @@ class Bits:
 def read_proj(r):
     m=[struct.unpack("<q", r.take(8))[0] for _ in range(9)]
     e=[struct.unpack("<q", r.take(8))[0] for _ in range(3)]
-    for i in range(9): assert abs(m[i]) <= (2**44 if i%3==2 else 2**34)
-    for v in e: assert abs(v) <= 2**40
+    assert proj_ok((m,e))
     return (m,e)
+def proj_ok(P):     # the bounds of 3.6.1
+    m,e=P
+    return all(abs(m[i]) <= (2**44 if i%3==2 else 2**34) for i in range(9)) and all(abs(v) <= 2**40 for v in e)
+
+# ---- Version 2.1: frame parameters (3.7, 4.10) ----
+MAX_PARAM_SHIFT=24
+def param_class(c): return 2 if c>=9 else (1 if c%3==2 else 0)   # 0: m0 m1 m3 m4 m6 m7, 1: m2 m5 m8, 2: e0 e1 e2
+def coeffs(P): return list(P[0])+list(P[1])                      # coefficient c: m[c] for c < 9, e[c - 9]
+def face_endpoints(pay):    # 4.10.1: Endpoint[s][j] (12 coefficients each) when usable, else None; never fails
+    if len(pay) < 5: return None
+    sc=pay[4]
+    if sc not in (2,3) or len(pay) < 5+4*sc+3: return None
+    p=5+4*sc; mm=pay[p]; p+=3
+    if mm not in (1,2) or len(pay) < p+96*sc*sc: return None
+    E=[]
+    for s in range(sc):
+        row=[]
+        for j in range(sc):
+            v=list(struct.unpack_from("<12q", pay, p)); p+=96
+            if not proj_ok((v[:9],v[9:])): return None
+            row.append(v)
+        E.append(row)
+    return E
+class ParamHistory:         # 4.10.1: one per face, created at its first face frame with params
+    def __init__(s, E): s.E=E; s.sc=len(E) if E else 0; s.H=0; s.D1=[None]*s.sc; s.D2=[None]*s.sc
+    def fits(s, pc): return s.E is not None and pc==s.sc
+    def blend(s, k, c, T, T2):
+        E=s.E[k]; E0=E[0][c]; N=(E[1][c]-E0)*T
+        if s.sc==3: N+=(E[2][c]-E0)*T2
+        return E0+fdiv(N,65536)                     # FloorDiv (2.5): Python's // floors
+    def predict(s, k, c, T, T2):
+        D=0 if s.H==0 else (s.D1[k][c] if s.H==1 else 2*s.D1[k][c]-s.D2[k][c])
+        return s.blend(k,c,T,T2)+D
+    def record(s, proj, T, T2):                     # proj: the frame's projective[s] as (m, e)
+        for k in range(s.sc):
+            v=coeffs(proj[k]); s.D2[k]=s.D1[k]
+            s.D1[k]=[v[c]-s.blend(k,c,T,T2) for c in range(12)]
+        s.H=min(s.H+1,2)
+def coded_params(data, pc, hist, T, T2):           # 4.10.2 -> projective[0 .. pc-1] as (m, e)
+    def fail(msg): raise Exception("FRAM: coded projective params: "+msg)
+    A=ArithDecoder(data)
+    if not A.ok(): fail(A.error)
+    ctx=[SeCtx() for _ in range(3)]; sh=[]
+    for k in range(3):
+        v=A.bits(5)
+        if A.error: fail(A.error)
+        if v > MAX_PARAM_SHIFT: fail("a param step exceeds 2^24")
+        sh.append(v)
+    out=[]
+    for s in range(pc):
+        v=[]
+        for c in range(12):
+            k=param_class(c); res=A.se(ctx[k])
+            if A.error: fail(A.error)
+            v.append(hist.predict(s,c,T,T2)+res*(1<<sh[k]))
+        P=(v[:9],v[9:])
+        if not proj_ok(P): fail("coded projective params out of range")
+        out.append(P)
+    if not A.finish(): fail(A.error)
+    return out
+
 def scan(d):
     assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8] in (1,2) and d[10]==0 and d[11]==0
     pos=12; hdr=None; nodes={}; faces={}; frames={}; patches={}; recs=[]; idx=None; end=None; geoms={}
+    hist={}     # face_id -> ParamHistory (4.10.1), in stream order
     while pos < len(d):
         assert len(d)-pos >= 12
         size=struct.unpack("<I", d[pos:pos+4])[0]; typ=d[pos+4:pos+8]
@@ -88,13 +152,26 @@ def scan(d):
             fi=r.u32(); assert fi < hdr["frame_count"] and fi not in frames and fi not in patches
             patches[fi]=pay; recs.append((typ,off))
         elif typ==b"FRAM":
-            fi=r.u32(); ft=r.u8(); ref=r.u32(); tt=r.u32(); t2=r.u32(); pc=r.u8(); assert pc<=3
-            pp=[read_proj(r) for _ in range(pc)]
-            hp=r.u32(); assert r.left()==0
+            fi=r.u32(); ft=r.u8(); ref=r.u32(); tt=r.u32(); t2=r.u32(); b=r.u8()
+            coded=b>>7; pc=b&127; assert pc<=3                  # params_coded: bit 7 (3.7, 2.1)
+            if coded:
+                assert d[8]==2, "coded projective params need a version 2 stream"
+                assert pc>0, "coded projective params with projective_param_count 0"
+                n=r.u32(); assert r.left()==n+4, "wrong size for a frame record"
+                cpd=r.take(n); pp=None                      # coded_params_size, coded_params()
+            else: pp=[read_proj(r) for _ in range(pc)]
+            hp=r.u32(); assert r.left()==0, "wrong size for a frame record"
             assert fi < hdr["frame_count"] and fi not in frames and ft<=1 and hp<=1
             assert (hp==1) == (fi in patches) and not (hp==1 and ft==0)
             if ft==0: assert ref in nodes and tt==0 and t2==0 and pc==0
             else: assert ref in faces and tt+t2<=65536
+            if ft==1 and pc>0:                                  # 4.10: history, prediction, record
+                if ref not in hist: hist[ref]=ParamHistory(face_endpoints(faces[ref]))
+                h=hist[ref]; fits=h.fits(pc)
+                if coded:
+                    assert fits, "coded projective params need a face with endpoint params for each source"
+                    pp=coded_params(cpd,pc,h,tt,t2)
+                if fits: h.record(pp,tt,t2)                 # sent whole or coded (4.10.1)
             frames[fi]=(ft,ref,tt,pp,t2); recs.append((typ,off))
         elif typ==b"INDX":
             assert idx is None; idx=(off,pay)
@@ -559,39 +636,40 @@ def apply_patch(pay,img,W,H):
                 out[(y0+y)*W+x0+x]=M[(my+y)*cols*side+mx+x]
     return out
 
-d=open(sys.argv[1],"rb").read()
-hdr,nodes,faces,frames,patches=scan(d)
-W,H=hdr["width"],hdr["height"]
-AL=hdr["alpha"]; cache={}
-def node_img(i):
-    if i not in cache: cache[i]=decode_node(nodes[i],W,H,AL)
-    return cache[i]
-gcache={}; pcache={}
-def geometry(i):
-    assert i in hdr["geoms"], "node %d has no geometry (GEOM)" % i
-    if i not in gcache: gcache[i]=decode_geometry(hdr["geoms"][i],W,H)
-    return gcache[i]
-def packed_img(i):
-    if i not in pcache: img=node_img(i)[0]; pcache[i]=(img,)+packed_sources(img,W,H)
-    return pcache[i]
-def view(face,T,pp,T2):
-    if face["mm"]==2:
-        blocks=[geometry(n) for n in face["ids"]]      # planar_blocks() (5): source after source
-        img,Cov=synth_planar(face,blocks,[packed_img(n) for n in face["ids"]],T,W,H,pp,T2,AL)
-    else: img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
-    return img, (node_img(face["ids"][0])[1] if Cov is None else [255 if c else 0 for c in Cov])
-def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
-    if not AL: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
-    return hashlib.md5(bytes(v for p,a in zip(img,A) for v in ((p[0],p[1],p[2],a) if a else (0,0,0,0)))).hexdigest()
-for f in range(hdr["frame_count"]):
-    ft,ref,T,pp,T2=frames[f]
-    if ft==0: img,A=node_img(ref)
-    else:
-        face=parse_face(faces[ref],W,H,hdr["node_count"])
-        img,A=view(face,T,pp,T2)
-        if f in patches: img=apply_patch(patches[f],img,W,H)
-    print(md5(img,A)+"  "+str(f))
-if len(sys.argv) > 3:
-    fid=int(sys.argv[2]); T=int(sys.argv[3])
-    face=parse_face(faces[fid],W,H,hdr["node_count"])
-    print("VIEW "+md5(*view(face,T,[],0)))
+if __name__ == "__main__":   # (the test files import the functions above)
+    d=open(sys.argv[1],"rb").read()
+    hdr,nodes,faces,frames,patches=scan(d)
+    W,H=hdr["width"],hdr["height"]
+    AL=hdr["alpha"]; cache={}
+    def node_img(i):
+        if i not in cache: cache[i]=decode_node(nodes[i],W,H,AL)
+        return cache[i]
+    gcache={}; pcache={}
+    def geometry(i):
+        assert i in hdr["geoms"], "node %d has no geometry (GEOM)" % i
+        if i not in gcache: gcache[i]=decode_geometry(hdr["geoms"][i],W,H)
+        return gcache[i]
+    def packed_img(i):
+        if i not in pcache: img=node_img(i)[0]; pcache[i]=(img,)+packed_sources(img,W,H)
+        return pcache[i]
+    def view(face,T,pp,T2):
+        if face["mm"]==2:
+            blocks=[geometry(n) for n in face["ids"]]      # planar_blocks() (5): source after source
+            img,Cov=synth_planar(face,blocks,[packed_img(n) for n in face["ids"]],T,W,H,pp,T2,AL)
+        else: img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
+        return img, (node_img(face["ids"][0])[1] if Cov is None else [255 if c else 0 for c in Cov])
+    def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
+        if not AL: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
+        return hashlib.md5(bytes(v for p,a in zip(img,A) for v in ((p[0],p[1],p[2],a) if a else (0,0,0,0)))).hexdigest()
+    for f in range(hdr["frame_count"]):
+        ft,ref,T,pp,T2=frames[f]
+        if ft==0: img,A=node_img(ref)
+        else:
+            face=parse_face(faces[ref],W,H,hdr["node_count"])
+            img,A=view(face,T,pp,T2)
+            if f in patches: img=apply_patch(patches[f],img,W,H)
+        print(md5(img,A)+"  "+str(f))
+    if len(sys.argv) > 3:
+        fid=int(sys.argv[2]); T=int(sys.argv[3])
+        face=parse_face(faces[fid],W,H,hdr["node_count"])
+        print("VIEW "+md5(*view(face,T,[],0)))

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "frame_param_coder.h"
 #include "mm/bitstream/stream.h"
 #include "mm/encoder/face_encoder.h"
 #include "node_geometry_encoder.h"
@@ -225,9 +226,13 @@ struct LatticeWriter {
       const std::size_t before = writer.size();
       writer.face(planar, settings.zstd_level);
       stats.bytes_maps += writer.size() - before;
+      FrameParamCoder coder(planar, source.width, source.height);
       for (std::size_t i = 0; i < tri.frames.size(); ++i) {
-        writer.frame(bs::face_frame(std::uint32_t(tri.frames[i]), face_id, tri.targets[i].t, planar_frames[i],
-                                    tri.targets[i].t2));
+        bs::FrameRecord record = bs::face_frame(std::uint32_t(tri.frames[i]), face_id, tri.targets[i].t,
+                                                planar_frames[i], tri.targets[i].t2);
+        record.params_coded = true;
+        record.param_shifts = coder.code(record.t, record.t2, record.projective);
+        writer.frame(record);
         frame_written();
       }
       return;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "frame_param_coder.h"
 #include "node_geometry_encoder.h"
 #include "quadtree.h"
 
@@ -26,8 +27,9 @@ std::vector<Camera> node_targets(const FrameSource& source, const std::vector<st
 
 // The arc from cams[0] to cams[1] as a motion_model 2 face drawing the two
 // geometries, if every camera's params fit the syntax.
-bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, double unit,
-                 const bs::NodeGeometry& geometry_a, const bs::NodeGeometry& geometry_b, ArcEncoding& arc) {
+bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, double unit, int width,
+                 int height, const bs::NodeGeometry& geometry_a, const bs::NodeGeometry& geometry_b,
+                 ArcEncoding& arc) {
   bs::Face face = arc.face;
   face.motion_model = bs::kMotionModelPlanar;
   face.source_count = 2;
@@ -43,6 +45,10 @@ bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, dou
       if (!planar_params(cams[s], cam, unit, params[std::size_t(s)])) return false;
     frames.push_back(std::move(params));
   }
+  // In the order they are written, as a decoder predicts them.
+  FrameParamCoder coder(face, width, height);
+  std::vector<std::array<std::uint8_t, 3>> shifts;
+  for (std::size_t i = 0; i < frames.size(); ++i) shifts.push_back(coder.code(arc.t[i], 0, frames[i]));
   face.blocks.clear();
   for (std::uint8_t s = 0; s < 2; ++s)
     for (bs::Block b : (s == 0 ? geometry_a : geometry_b).blocks) {
@@ -51,6 +57,7 @@ bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, dou
     }
   arc.face = std::move(face);
   arc.projective = std::move(frames);
+  arc.param_shifts = std::move(shifts);
   arc.stats.motion_model = bs::kMotionModelPlanar;
   return true;
 }
@@ -99,7 +106,8 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
     const Camera cams[2] = {source.camera(keys[k]), source.camera(keys[k + 1])};
     std::vector<Camera> inbetween;
     for (std::size_t f = keys[k] + 1; f < keys[k + 1]; ++f) inbetween.push_back(source.camera(f));
-    planar_face(cams, inbetween, gs.unit, geometry[k], geometry[k + 1], plan.arcs[k]);
+    planar_face(cams, inbetween, gs.unit, source.width, source.height, geometry[k], geometry[k + 1],
+                plan.arcs[k]);
   }
   return geometry;
 }
@@ -125,7 +133,7 @@ ArcEncoding encode_planar_arc(const SourceView& a, const SourceView& b, const st
                        &coded[std::size_t(s)]);
   }
   const Camera cams[2] = {a.camera, b.camera};
-  if (planar_face(cams, inbetween, gs.unit, coded[0], coded[1], arc)) {
+  if (planar_face(cams, inbetween, gs.unit, a.depth->width, a.depth->height, coded[0], coded[1], arc)) {
     arc.stats.blocks[0] = coded[0].blocks.size();
     arc.stats.blocks[1] = coded[1].blocks.size();
   }

@@ -132,6 +132,10 @@ void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, co
       bs::face_frame(std::uint32_t(f), face.face_id, arc.t[i],
                      bs::uses_projective_params(face.motion_model) ? arc.projective[i]
                                                                    : std::vector<bs::ProjectiveParams>{});
+  if (i < arc.param_shifts.size()) {
+    record.params_coded = true;
+    record.param_shifts = arc.param_shifts[i];
+  }
   if (f < patches.size() && patches[f]) {
     stats.bytes_holes += bytes_written(writer, [&] { writer.patch(*patches[f]); });
     record.hole_patch_count = 1;

@@ -84,8 +84,13 @@ def read_container(path):
         elif kind == b"GEOM":
             geometry = True
         elif kind == b"FRAM":
-            index, ftype, ref, t, t2, nparams = struct.unpack_from("<IBIIIB", payload)
-            (holes,) = struct.unpack_from("<I", payload, 18 + 96 * nparams)
+            index, ftype, ref, t, t2, count_byte = struct.unpack_from("<IBIIIB", payload)
+            nparams = count_byte & 0x7F
+            if count_byte & 0x80:  # coded params (version 2.1): their size, then the arithmetic-coded bytes
+                (coded_size,) = struct.unpack_from("<I", payload, 18)
+                (holes,) = struct.unpack_from("<I", payload, 22 + coded_size)
+            else:
+                (holes,) = struct.unpack_from("<I", payload, 18 + 96 * nparams)
             frames[index] = (ftype, ref, t, t2, nparams, holes)
         off += 12 + size
     w, h, _, _, _, _, _, rate_num, rate_den, count, nodes, faces, flags = seqh

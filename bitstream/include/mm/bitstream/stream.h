@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mm/bitstream/frame_params.h"
 #include "mm/bitstream/node_geometry.h"
 #include "mm/bitstream/syntax.h"
 
@@ -40,9 +41,7 @@ class StreamWriter {
   void patch(const HolePatch& patch);
   // A NODE, FACE or PTCH record whose payload is already serialised
   // (concatenation copies them from other streams).
-  void record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload) {
-    chunk(type, id, payload);
-  }
+  void record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload);
   // Appends INDX and SEND and returns the whole stream.
   std::vector<std::uint8_t> finish();
 
@@ -51,6 +50,9 @@ class StreamWriter {
   // use; version 2.0 includes all of 1.2.
   void raise_version_minor(std::uint8_t minor) {
     if (bytes_[8] == kVersionMajor) bytes_[9] = std::max(bytes_[9], minor);
+  }
+  void raise_version_minor_geometry(std::uint8_t minor) {
+    if (bytes_[8] == kVersionMajorGeometry) bytes_[9] = std::max(bytes_[9], minor);
   }
   void raise_version_major(std::uint8_t major) {
     if (bytes_[8] < major) bytes_[8] = major, bytes_[9] = 0;
@@ -62,6 +64,8 @@ class StreamWriter {
   SequenceHeader header_;
   std::vector<std::uint8_t> bytes_;
   std::vector<IndexEntry> index_;
+  // What coding each face's frame params depends on (spec.md 4.10.1).
+  std::unordered_map<std::uint32_t, FaceParamState> face_params_;
 };
 
 // What a decoder knows after scanning a stream: the header, and where each
@@ -152,6 +156,10 @@ class StreamScanner {
   }
   bool add_header(const ChunkRef& c, const std::string& where, std::string& error);
   bool add_frame(const ChunkRef& c, const std::string& where, std::string& error);
+  // Decodes a face frame's coded params and adds the frame to its face's
+  // param history.
+  bool frame_params(FrameRecord& f, const std::uint8_t* coded, std::uint32_t coded_size,
+                    const std::string& where, std::string& error);
   bool check_index(std::string& error) const;
 
   Limits limits_;
@@ -163,6 +171,8 @@ class StreamScanner {
   ChunkRef index_chunk_;
   std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, geometries_, patches_;
   std::unordered_map<std::uint32_t, FrameRecord> frames_;
+  // Per face, once a frame of it carries params (spec.md 4.10.1).
+  std::unordered_map<std::uint32_t, FaceParamState> face_params_;
   std::vector<RecordPlace> records_;  // NODE, FACE, FRAM and PTCH chunks in stream order
   std::size_t chunk_count_ = 0;
 };

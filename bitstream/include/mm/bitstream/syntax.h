@@ -25,6 +25,8 @@ inline constexpr std::uint32_t kMaxChunkSize = 1u << 30;
 inline constexpr std::uint8_t kVersionMajor = 1;
 inline constexpr std::uint8_t kVersionMinor = 0;
 inline constexpr std::uint8_t kVersionMajorGeometry = 2;
+// The lowest version_minor of a version 2 stream with coded frame params.
+inline constexpr std::uint8_t kVersionMinorCodedParams = 1;
 inline constexpr std::uint8_t kMotionModelTrajectory = 0, kMotionModelProjective = 1, kMotionModelPlanar = 2;
 // Models whose sources move by projective params (per frame or endpoints).
 inline constexpr bool uses_projective_params(std::uint8_t motion_model) {
@@ -121,6 +123,11 @@ struct FrameRecord {
   std::uint32_t t2 = 0;      // three-source faces: weight of source 2; t + t2 <= 65536
   // Faces with motion_model 1: each source's exact params for this frame.
   std::vector<ProjectiveParams> projective;
+  // Version 2: the params are coded as residuals against their prediction
+  // (spec.md 4.10), in steps of 2^param_shifts[class]. The writer codes them
+  // so when they are representable, raw otherwise.
+  bool params_coded = false;
+  std::array<std::uint8_t, 3> param_shifts{};
   // 1 when a PTCH chunk (sent pixels) for this frame precedes the record.
   std::uint32_t hole_patch_count = 0;
 };

@@ -2,6 +2,7 @@
 // become one block list (both sources, back to front) and a t per frame.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -54,6 +55,9 @@ struct ArcEncoding {
   std::vector<std::uint32_t> t;  // per in-between frame, in 1/65536
   // motion_model 1: per in-between frame, each source's projective params.
   std::vector<std::vector<bs::ProjectiveParams>> projective;
+  // Planar faces: per in-between frame, the steps its params are coded with
+  // (spec.md 4.10); `projective` holds what a decoder reads back. Empty: raw.
+  std::vector<std::array<std::uint8_t, 3>> param_shifts;
   ArcStats stats;
 };
 
