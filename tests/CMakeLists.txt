@@ -155,3 +155,15 @@ target_compile_definitions(streaming_conformance_test PRIVATE MM_CONFORMANCE_DIR
 add_test(NAME python_module COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tests/run.py)
 set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 120 SKIP_RETURN_CODE 77
   ENVIRONMENT "MORPHMAP_LIBMMDEC=$<TARGET_FILE:mmdec_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MORPHMAP_CONFORMANCE_DIR=${PROJECT_SOURCE_DIR}/conformance;MORPHMAP_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+
+# The browser player (web/): libmmdec built to WebAssembly by scripts/build-wasm
+# (into build-wasm/, or MM_WASM_DIR) and driven in Debian's headless chromium
+# by web/test/web_test.js: every conformance stream's MD5s decoded in the
+# page's worker, play/pause, a seek's screenshot and a lattice view against
+# mmdec's PNGs. The wasm build comes after this configure in CI
+# (scripts/run-tests), so the guard is at run time: skipped (77) without the
+# wasm build, its node modules, node or chromium. ctest -L web
+set(MM_WASM_DIR ${PROJECT_SOURCE_DIR}/build-wasm CACHE PATH "scripts/build-wasm's output directory")
+add_test(NAME web_player COMMAND bash ${PROJECT_SOURCE_DIR}/web/test/web_test.sh ${MM_WASM_DIR}
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/web_work)
+set_tests_properties(web_player PROPERTIES LABELS web TIMEOUT 180 SKIP_RETURN_CODE 77)

@@ -289,7 +289,7 @@ bool read_block_list(const std::uint8_t* data, std::size_t size, std::uint32_t w
   // that cannot is corrupt anyway (4.2): this finds it before allocating.
   if (content_size > zstd_output_bound(packed, packed_size))
     return error = "block list zstd frame is corrupt", false;
-  std::vector<std::uint8_t> content(content_size);
+  std::vector<std::uint8_t> content(static_cast<std::size_t>(content_size));  // within the bound above: it fits
   const std::size_t got = ZSTD_decompress(content.data(), content.size(), packed, packed_size);
   if (ZSTD_isError(got) || got != content_size) return error = "block list zstd frame is corrupt", false;
 

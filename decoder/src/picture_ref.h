@@ -18,8 +18,10 @@
 namespace mm::dec::api {
 
 // The part of MmdecPicture that programs built against version 0.1.0 have:
-// what the functions of that version may write.
-inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, timestamp);
+// what the functions of that version may write. It ends with `ref`, not where
+// `timestamp` starts: on 32-bit targets (wasm32, ARM32) padding aligns the
+// 64-bit timestamp, and that padding is not the old program's.
+inline constexpr std::size_t kPictureV1Size = offsetof(MmdecPicture, ref) + sizeof(void*);
 
 // Hands `image` out as `out` (every field written). Returns 0 or a negative
 // error code with a message in `error` (out of memory, the allocator's
