@@ -26,6 +26,14 @@ if(MM_BUILD_TOOLS)
   mm_project_warnings(mmbench)
 endif()
 
+# Issue 17's measurement: a keyframe intra, against its synthesised
+# prediction as an AV1 reference, and as an AV1-coded prediction error.
+add_executable(mm_keyframe_prediction_bench keyframe_prediction_bench.cpp bd_rate.cpp)
+target_include_directories(mm_keyframe_prediction_bench PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
+target_link_libraries(mm_keyframe_prediction_bench PRIVATE mm_encoder mm_decoder mm_scene mm_analysis
+  CLI11::CLI11)  # libaom (encoder and decoder) comes with mm_encoder
+mm_project_warnings(mm_keyframe_prediction_bench)
+
 # Microbenchmarks of the decoder's hot kernels in isolation (Google
 # Benchmark): block drawing, hole fill, the merge of the layers.
 find_package(benchmark REQUIRED)
