@@ -156,6 +156,15 @@ add_test(NAME python_module COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/pytho
 set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 120 SKIP_RETURN_CODE 77
   ENVIRONMENT "MORPHMAP_LIBMMDEC=$<TARGET_FILE:mmdec_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MORPHMAP_CONFORMANCE_DIR=${PROJECT_SOURCE_DIR}/conformance;MORPHMAP_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
+# scripts/mm-slurm-encode on a one-node Slurm cluster started by the test
+# itself (slurmctld + slurmd in a temporary directory, auth/none, free local
+# ports): the job array's joined stream must be byte-identical to the same
+# segments encoded locally + mmcat and to mmenc --jobs. About a minute;
+# skipped (77) without Debian's slurm-wlm. ctest -L slurm
+add_test(NAME slurm_encode COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+  ${CMAKE_CURRENT_BINARY_DIR}/slurm_work ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_encode PROPERTIES LABELS "slurm" TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # The browser player (web/): libmmdec built to WebAssembly by scripts/build-wasm
 # (into build-wasm/, or MM_WASM_DIR) and driven in Debian's headless chromium
 # by web/test/web_test.js: every conformance stream's MD5s decoded in the

@@ -26,8 +26,9 @@ target_include_directories(mm_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mm_cli_common PUBLIC mm_image mm_decoder)
 mm_project_warnings(mm_cli_common)
 
-add_executable(mmenc mmenc.cpp mmenc_options.cpp)
-target_link_libraries(mmenc PRIVATE mm_encoder mm_input mm_imageio CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(mmenc mmenc.cpp mmenc_options.cpp mmenc_jobs.cpp)
+target_link_libraries(mmenc PRIVATE mm_encoder mm_input mm_imageio mm_bitstream CLI11::CLI11 nlohmann_json::nlohmann_json
+  Threads::Threads)
 mm_project_warnings(mmenc)
 
 add_executable(mmdec mmdec.cpp mmdec_options.cpp)

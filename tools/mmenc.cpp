@@ -13,6 +13,7 @@
 #include "io/image_io.h"
 #include "mm/encoder/lattice_encoder.h"
 #include "mm/encoder/sequence_encoder.h"
+#include "mmenc_jobs.h"
 #include "mmenc_options.h"
 
 namespace {
@@ -158,6 +159,12 @@ int encode_sequence(const MmencOptions& o, const mm::input::SequenceInfo& seq,
   return 0;
 }
 
+// --bitrate's size target for `count` frames, bytes.
+std::size_t target_bytes_of(const MmencOptions& o, std::size_t count) {
+  const double seconds = double(count) * o.settings.fps_den / o.settings.fps_num;
+  return std::size_t(std::max(1.0, o.bitrate_kbps * 1000.0 / 8.0 * seconds));
+}
+
 // Reads the input and encodes it (or the --frames segment). The exit status;
 // throws on unreadable input or an unwritable output.
 int encode(MmencOptions& o) {
@@ -175,9 +182,16 @@ int encode(MmencOptions& o) {
       std::fprintf(stderr, "mmenc: --bitrate needs lossy keyframes; drop --lossless\n");
       return 2;
     }
-    const double seconds = double(count) * o.settings.fps_den / o.settings.fps_num;
-    o.settings.target_bytes = std::size_t(std::max(1.0, o.bitrate_kbps * 1000.0 / 8.0 * seconds));
+    o.settings.target_bytes = target_bytes_of(o, count);
   }
+  // --jobs: closed segments in parallel, each as --frames would encode it, joined as mmcat does.
+  if (o.jobs > 0 || o.print_segments)
+    return mm::cli::encode_segments(
+        o, seq.frames.size(), [&](std::size_t f, std::size_t n, mm::enc::SequenceStats& segment_stats) {
+          mm::enc::SequenceSettings s = o.settings;
+          if (o.bitrate_kbps > 0) s.target_bytes = target_bytes_of(o, n);
+          return mm::enc::encode_sequence(source_of(seq, f, n, s.alpha), s, segment_stats);
+        });
   mm::cli::Progress bar("mmenc", !o.quiet && isatty(STDERR_FILENO) != 0);
   // A lattice of viewpoints (every frame with a lattice_index) becomes
   // triangles of nodes unless asked otherwise.

@@ -103,6 +103,23 @@ void add_motion_and_patch_options(CLI::App& app, Raw& r) {
   app.add_flag("--nearest", r.nearest, "Nearest-pixel block copies instead of 1/16 px bilinear");
 }
 
+// --jobs and its segments (mmenc_jobs.h).
+void add_segment_options(CLI::App& app, MmencOptions& o) {
+  app.add_option("--jobs", o.jobs,
+                 "Encode closed segments N at a time in parallel and join them as mmcat does (the same bytes "
+                 "as the segments encoded one by one with --frames and joined with mmcat)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--segments", o.segments,
+                 "With --jobs or --print-segments: at most this many segments (default: as many as --jobs)")
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_option("--segment-min", o.segment_min,
+                 "Shortest segment, frames (default: 3 keyframe spacings: --keyint N, or --max-keyint with "
+                 "--keyint auto or rd); with --keyint N segments start on multiples of N")
+      ->check(CLI::Range(1, 1 << 30));
+  app.add_flag("--print-segments", o.print_segments,
+               "Print the segments' frame ranges, A:B one a line, and stop (what --jobs would encode)");
+}
+
 void add_sequence_options(CLI::App& app, MmencOptions& o, Raw& r) {
   app.add_option("--fps", r.fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", o.stats_path, "Write statistics (sizes by part, blocks) as JSON");
@@ -118,6 +135,7 @@ void add_sequence_options(CLI::App& app, MmencOptions& o, Raw& r) {
                "A sprite (paper 4.4): the images' alpha channel says which pixels are the object (alpha 0: "
                "not); the stream has alpha, carries only the object's pixels and fills no holes");
   app.add_flag("-q,--quiet", o.quiet, "No progress bar or summary");
+  add_segment_options(app, o);
 }
 
 // --fps and --keyint into `s`. False, with the message printed, if either is malformed.
@@ -199,6 +217,14 @@ std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& opti
   }
   if (!parse_rates(r, options.settings)) return 2;
   fill_settings(r, options.settings);
+  if ((options.jobs > 0 || options.print_segments) && !options.frames_text.empty()) {
+    std::fprintf(stderr, "mmenc: --jobs and --print-segments make their own segments; drop --frames\n");
+    return 2;
+  }
+  if ((options.segments > 0 || options.segment_min > 0) && options.jobs == 0 && !options.print_segments) {
+    std::fprintf(stderr, "mmenc: --segments and --segment-min need --jobs or --print-segments\n");
+    return 2;
+  }
   if (r.alpha && r.patches) {
     std::fprintf(stderr,
                  "mmenc: --alpha and --patches do not go together (a sprite's holes are transparent)\n");

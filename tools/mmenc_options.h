@@ -17,6 +17,10 @@ struct MmencOptions {
   int lattice_step = 2;                // --lattice-step
   bool no_lattice = false;             // --no-lattice
   bool quiet = false;                  // -q
+  int jobs = 0;                        // --jobs (0: one stream, no segments; mmenc_jobs.h)
+  int segments = 0;                    // --segments (0: as many as --jobs)
+  int segment_min = 0;                 // --segment-min (0: 3 keyframe spacings)
+  bool print_segments = false;         // --print-segments
   mm::enc::SequenceSettings settings;  // everything else (target_bytes is set from the input)
 };
 
