@@ -19,6 +19,7 @@ mm_codec_library(mm_core SOURCES
   src/merge_two.cpp
   src/merge_two_sse41.cpp
   src/planar_block.cpp
+  src/planar_block_sse41.cpp
   src/synthesize.cpp
   src/worker_pool.cpp)
 target_include_directories(mm_core_objects PUBLIC include)

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "mm/bitstream/fixed_point.h"
 #include "mm/core/block_mover.h"
@@ -172,6 +175,115 @@ TEST(PlanarBlock, FoldedOverStretchedOrBehindTheCameraIsNotDrawn) {
   }
   mm::core::PlanarWarp w;
   EXPECT_FALSE(mm::core::planar_warp(block(4, 4, 2), kWidth, kHeight, homography(mirror), w));
+}
+
+// spec.md 5.1.5's draw_planar written out per pixel, from a placed block's
+// rectangle, start values and steps (SX0, 16 Uxx, ...): what draw_warped,
+// with its per-row ranges, incremental positions and vector kernels, must
+// reproduce byte for byte.
+void reference_draw(const mm::core::PlacedBlock& p, const mm::RgbImage& src, std::vector<std::uint8_t>& rgb,
+                    std::vector<std::uint16_t>& label, std::vector<std::uint8_t>& cov) {
+  const mm::core::PlanarPlacement& q = p.planar;
+  const int w = src.width, h = src.height;
+  for (int y = p.y0; y < p.y1; ++y)
+    for (int x = p.x0; x < p.x1; ++x) {
+      const std::int64_t i = x - p.x0, j = y - p.y0;
+      const std::int64_t sx = q.sx + q.sx_step_x * i + q.sx_step_y * j;
+      const std::int64_t sy = q.sy + q.sy_step_x * i + q.sy_step_y * j;
+      const std::int64_t l = q.label + q.label_step_x * i + q.label_step_y * j;
+      if (sx < q.src_x0 || sx >= q.src_x1 || sy < q.src_y0 || sy >= q.src_y1) continue;
+      const std::size_t at = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      std::uint8_t* o = &rgb[3 * at];
+      if (!p.bilinear) {
+        const std::uint8_t* s = src.at(int(sx >> 20), int(sy >> 20));
+        for (int c = 0; c < 3; ++c) o[c] = s[c];
+      } else {
+        const std::int64_t tx = (sx - (1 << 19)) >> 16, ty = (sy - (1 << 19)) >> 16;
+        const int fx = int(tx & 15), fy = int(ty & 15);
+        const int ix = int(tx >> 4), iy = int(ty >> 4);
+        const int xa = std::clamp(ix, 0, w - 1), xb = std::clamp(ix + 1, 0, w - 1);
+        const int ya = std::clamp(iy, 0, h - 1), yb = std::clamp(iy + 1, 0, h - 1);
+        const int w00 = (16 - fx) * (16 - fy), w10 = fx * (16 - fy), w01 = (16 - fx) * fy, w11 = fx * fy;
+        for (int c = 0; c < 3; ++c)
+          o[c] = std::uint8_t((w00 * src.at(xa, ya)[c] + w10 * src.at(xb, ya)[c] + w01 * src.at(xa, yb)[c] +
+                               w11 * src.at(xb, yb)[c] + 128) >>
+                              8);
+      }
+      label[at] = std::uint16_t(std::clamp<std::int64_t>(l >> 24, 0, 65535));
+      cov[at] = 1;
+    }
+}
+
+TEST(PlanarBlock, DrawingEqualsThePerPixelFormulaOfTheSpec) {
+  std::mt19937 rng(2026);
+  mm::RgbImage src(kWidth, kHeight);
+  for (auto& v : src.pixels) v = std::uint8_t(rng());
+  const auto uniform = [&](double lo, double hi) {
+    return lo + (hi - lo) * std::uniform_real_distribution<double>(0, 1)(rng);
+  };
+  int drawn_blocks = 0, edge_blocks = 0, constant_rows = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    // A random similarity with some shear and perspective about a random
+    // centre, and a sideways move that gives the plane parallax.
+    // A quarter of them without rotation, shear or perspective, where the
+    // rows' source positions step along one axis only.
+    const bool aligned = trial % 4 == 0;
+    const double a = aligned ? 0 : uniform(-0.6, 0.6), zoom = uniform(0.3, 3);
+    const double shear = aligned ? 0 : uniform(-0.3, 0.3), tilt = aligned ? 0 : 0.002;
+    const double cx = uniform(0, kWidth), cy = uniform(0, kHeight);
+    const double c = std::cos(a) * zoom, s = std::sin(a) * zoom;
+    const double m[9] = {c,
+                         -s + shear,
+                         cx - c * cx + s * cy + uniform(-20, 20),
+                         s,
+                         c,
+                         cy - s * cx - c * cy + uniform(-20, 20),
+                         uniform(-tilt, tilt),
+                         uniform(-tilt, tilt),
+                         1};
+    const double e[3] = {uniform(-1, 1) * std::ldexp(1.0, 28 + 4) / 1000.0,
+                         aligned ? 0 : uniform(-1, 1) * std::ldexp(1.0, 28 + 4) / 1000.0,
+                         aligned ? 0 : uniform(-0.2, 0.2) * 1e4};
+    const int log2 = int(rng() % 7);
+    const int size = 1 << log2;
+    const int bx = int(rng() % std::uint32_t(kWidth)), by = int(rng() % std::uint32_t(kHeight));
+    const int disparity = rng() % 8 == 0 ? int(rng() % 64) : int(rng() % 65536);
+    const int gx = int(rng() % 4 == 0 ? 0 : (int(rng() % 4001) - 2000) << 8);
+    const int gy = int(rng() % 4 == 0 ? 0 : (int(rng() % 4001) - 2000) << 8);
+    const mm::bs::Block b = block(bx, by, log2, disparity, gx, gy);
+    const bool bilinear = rng() % 2 == 0;
+    mm::core::SourceParams sp;
+    sp.projective = homography(m, e);
+    mm::core::PlacedBlock p;
+    if (!mm::core::place_block(b, src, mm::bs::kMotionModelPlanar, sp,
+                               bilinear ? mm::core::Resampling::bilinear : mm::core::Resampling::nearest,
+                               kWidth, kHeight, p))
+      continue;
+    ++drawn_blocks;
+    constant_rows += p.planar.sx_step_y == 0 || p.planar.sy_step_x == 0;
+    edge_blocks += bx + size >= kWidth || by + size >= kHeight || p.x0 == 0 || p.y0 == 0;
+    const std::size_t pixels = std::size_t(kWidth) * kHeight;
+    std::vector<std::uint8_t> rgb(3 * pixels, 7), cov(pixels, 0);
+    std::vector<std::uint16_t> label(pixels, 9);
+    reference_draw(p, src, rgb, label, cov);
+    // Drawn in bands of random heights, as the bins split it.
+    mm::core::Canvas canvas;
+    canvas.reset(kWidth, kHeight, 1);
+    mm::core::LayerPointers l = canvas.pointers(0);
+    std::fill(l.rgb, l.rgb + 3 * pixels, std::uint8_t(7));
+    std::fill(l.label, l.label + pixels, std::uint16_t(9));
+    for (int y = p.y0; y < p.y1;) {
+      const int rows = 1 + int(rng() % 20);
+      mm::core::draw_placed(p, y, std::min(y + rows, p.y1), src, l);
+      y += rows;
+    }
+    ASSERT_TRUE(std::equal(cov.begin(), cov.end(), l.covered)) << "trial " << trial;
+    ASSERT_TRUE(std::equal(label.begin(), label.end(), l.label)) << "trial " << trial;
+    ASSERT_TRUE(std::equal(rgb.begin(), rgb.end(), l.rgb)) << "trial " << trial << " bilinear " << bilinear;
+  }
+  EXPECT_GT(drawn_blocks, 1000);
+  EXPECT_GT(edge_blocks, 100);
+  EXPECT_GT(constant_rows, 100);
 }
 
 }  // namespace

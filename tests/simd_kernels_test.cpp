@@ -4,11 +4,13 @@
 // margin, every weight, and lengths that leave every possible tail.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <vector>
 
 #include "mm/core/cpu_features.h"
 #include "mm/core/merge_two.h"
+#include "mm/core/planar_block.h"
 
 namespace {
 
@@ -67,6 +69,66 @@ TEST(SimdKernels, MergeTwoSse41EqualsScalar) {
 }
 #endif
 
+#ifdef MM_HAVE_PLANAR_SSE41
+// Runs of planar_block.h's row kernels: n positions from a start to an end
+// inside the image, some at its edges and corners (where bilinear clamps and
+// a 4-byte read could pass the image's end), written between guard bytes
+// that must stay untouched.
+TEST(SimdKernels, PlanarRowsSse41AndAvx2EqualScalar) {
+  if (!(mm::core::cpu_flags() & mm::core::kCpuSse41)) GTEST_SKIP() << "no SSE4.1 on this machine";
+  std::mt19937 rng(78);
+  const mm::core::PlanarKernels& scalar = mm::core::planar_kernels_scalar();
+  const mm::core::PlanarKernels& sse41 = mm::core::planar_kernels_sse41();
+  const bool avx2 = mm::core::planar_cpu_has_avx2();
+  if (!avx2) std::printf("no AVX2 on this machine: the SSE4.1 kernels only\n");
+  std::size_t runs = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int w = 1 + int(rng() % 40), h = 1 + int(rng() % 30);
+    mm::RgbImage src(w, h);
+    for (auto& v : src.pixels) v = std::uint8_t(rng());
+    // A position (2^-20 px) inside the image: anywhere, or on an edge.
+    const auto position = [&](int size) {
+      const std::int64_t one = std::int64_t(1) << 20, end = std::int64_t(size) * one;
+      switch (rng() % 4) {
+        case 0: return std::int64_t(rng() % std::uint32_t(one));            // first pixel
+        case 1: return end - 1 - std::int64_t(rng() % std::uint32_t(one));  // last pixel
+        default: return std::int64_t((std::uint64_t(rng()) << 20 | rng()) % std::uint64_t(end));
+      }
+    };
+    const mm::core::PlanarKernels& vector = avx2 && trial % 2 ? mm::core::planar_kernels_avx2() : sse41;
+    const int n = 1 + int(rng() % (trial % 4 == 0 ? 200 : 24));
+    const std::int64_t sx = position(w), sy = position(h), ex = position(w), ey = position(h);
+    const std::int64_t dx = n > 1 ? (ex - sx) / (n - 1) : 0, dy = n > 1 ? (ey - sy) / (n - 1) : 0;
+    constexpr std::size_t guard = 16;
+    for (int bilinear = 0; bilinear < 2; ++bilinear) {
+      std::vector<std::uint8_t> a(3 * std::size_t(n) + 2 * guard, 0xA5), b = a;
+      const mm::core::PlanarRowFn fs = bilinear ? scalar.bilinear_row : scalar.nearest_row;
+      const mm::core::PlanarRowFn fv = bilinear ? vector.bilinear_row : vector.nearest_row;
+      fs(a.data() + guard, sx, sy, dx, dy, n, src);
+      fv(b.data() + guard, sx, sy, dx, dy, n, src);
+      ASSERT_EQ(a, b) << "trial " << trial << (trial % 2 ? " (AVX2)" : "") << " bilinear " << bilinear
+                      << " n " << n << " " << w << "x" << h;
+      ++runs;
+    }
+    // Labels: around 0 and 65535 (clamped at either end, or both) and in
+    // between, with slopes up to 16 * 2^40.
+    std::int64_t label = std::int64_t(rng() % 3 == 0 ? 65535 : rng() % 2 ? 0 : rng() % 65536) << 24;
+    label += std::int64_t(std::uint64_t(rng()) << 22 | rng() % (1u << 22)) % (std::int64_t(1) << 30) -
+             (std::int64_t(1) << 29);
+    const std::int64_t spans[] = {std::int64_t(1) << 10, std::int64_t(1) << 24, std::int64_t(1) << 30,
+                                  std::int64_t(1) << 44};
+    const std::int64_t span = spans[rng() % 4];
+    const std::int64_t step =
+        std::int64_t((std::uint64_t(rng()) << 32 | rng()) % std::uint64_t(2 * span)) - span;
+    std::vector<std::uint16_t> la(std::size_t(n) + 2 * guard, 0x5A5A), lb = la;
+    scalar.labels(la.data() + guard, label, step, n);
+    vector.labels(lb.data() + guard, label, step, n);
+    ASSERT_EQ(la, lb) << "trial " << trial << " label " << label << " step " << step << " n " << n;
+  }
+  EXPECT_GT(runs, 30000u);
+}
+#endif
+
 TEST(SimdKernels, ScalarOverrideIsHonoured) {
   // MMDEC_CPU=scalar (set by the ctest entry of this binary's second run)
   // must leave no extension enabled.
@@ -74,6 +136,7 @@ TEST(SimdKernels, ScalarOverrideIsHonoured) {
   if (!forced) GTEST_SKIP() << "MMDEC_CPU not set";
   EXPECT_EQ(mm::core::cpu_flags(), 0u);
   EXPECT_EQ(mm::core::merge_two_for_cpu(), &mm::core::merge_two_scalar);
+  EXPECT_EQ(&mm::core::planar_kernels_for_cpu(), &mm::core::planar_kernels_scalar());
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #endif
 
 #include "mm/bitstream/node_geometry.h"
+#include "mm/core/cpu_features.h"
+#include "row_ops.h"
 
 namespace mm::core {
 namespace {
@@ -147,29 +149,79 @@ bool place_planar(const bs::Block& b, int src_width, int src_height, const bs::P
   return true;
 }
 
-// The steps k >= 0 along a row for which lo <= v + k * step < hi: [first,
-// last) (possibly empty), exactly, so the row is drawn without testing each
-// pixel.
-void inside_range(std::int64_t v, std::int64_t step, std::int64_t lo, std::int64_t hi, std::int64_t& first,
-                  std::int64_t& last) {
-  if (step == 0) {
-    if (v < lo || v >= hi) last = first;
-    return;
-  }
-  std::int64_t a, b;
-  if (step > 0) {
-    a = -floor_div(v - lo, step);  // ceil((lo - v) / step)
-    b = -floor_div(v - hi, step);  // ceil((hi - v) / step)
-  } else {
-    const std::int64_t down = -step;   // lo <= v - k down <= hi - 1
-    a = -floor_div(hi - 1 - v, down);  // ceil((v - hi + 1) / down)
-    b = floor_div(v - lo, down) + 1;
-  }
-  first = std::max(first, a);
-  last = std::min(last, b);
-}
-
 namespace {
+
+// floor(n / d) for n = n0, n0 + t, n0 + 2t, ... (d > 0), one step at a time
+// without dividing: n = q d + r with 0 <= r < d, and t = dq d + dr likewise,
+// so each step adds dq to q and dr to r, carrying one when r reaches d.
+struct FloorDivSteps {
+  std::int64_t q = 0, r = 0;
+  void init(std::int64_t n, std::int64_t d) {
+    q = floor_div(n, d);
+    r = n - q * d;
+  }
+  void step(std::int64_t dq, std::int64_t dr, std::int64_t d) {
+    q += dq;
+    r += dr;
+    const bool carry = r >= d;
+    q += carry;
+    r -= carry ? d : 0;
+  }
+};
+
+// The steps k >= 0 of a row for which lo <= v + k * s < hi, [first, last),
+// exactly, row after row as v grows by t: the row is then drawn without
+// testing each pixel, and without a division per row. For s > 0 they are
+// first = ceil((lo - v) / s) = -floor((v - lo) / s) and last = -floor((v -
+// hi) / s); s < 0 is the same on -v, with lo <= v < hi as 1 - hi <= -v < 1 -
+// lo.
+class RowRange {
+ public:
+  RowRange(std::int64_t v, std::int64_t s, std::int64_t t, std::int64_t lo, std::int64_t hi) {
+    if (s == 0) {
+      v_ = v;
+      t_ = t;
+      lo_ = lo;
+      hi_ = hi;
+      return;
+    }
+    if (s < 0) {
+      v = -v;
+      s = -s;
+      t = -t;
+      const std::int64_t mirrored_lo = 1 - hi;
+      hi = 1 - lo;
+      lo = mirrored_lo;
+    }
+    d_ = s;
+    dq_ = floor_div(t, s);
+    dr_ = t - dq_ * s;
+    first_.init(v - lo, s);
+    last_.init(v - hi, s);
+  }
+  // Narrows [first, last) to this row's range.
+  void clip(std::int64_t& first, std::int64_t& last) const {
+    if (d_ == 0) {
+      if (v_ < lo_ || v_ >= hi_) last = first;
+      return;
+    }
+    first = std::max(first, -first_.q);
+    last = std::min(last, -last_.q);
+  }
+  void next_row() {
+    if (d_ == 0) {
+      v_ += t_;
+      return;
+    }
+    first_.step(dq_, dr_, d_);
+    last_.step(dq_, dr_, d_);
+  }
+
+ private:
+  std::int64_t d_ = 0, dq_ = 0, dr_ = 0;
+  FloorDivSteps first_, last_;
+  std::int64_t v_ = 0, t_ = 0, lo_ = 0, hi_ = 0;  // s == 0: the row is all inside or all outside
+};
 
 #if defined(__SSE2__)
 // One bilinear pixel from the four neighbours' first three bytes, in 16-bit
@@ -205,26 +257,28 @@ inline void bilinear_pixel(std::uint8_t* o, const std::uint8_t* a, const std::ui
     o[k] = std::uint8_t((w00 * a[k] + w10 * b[k] + w01 * c[k] + w11 * d[k] + 128) >> 8);
 }
 
-// The row's bilinear samples, from source position (sx, sy) stepping by
-// (dx, dy) per pixel, all in 2^-20 px, into n pixels at o.
-void bilinear_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy,
-                  std::int64_t n, const RgbImage& src) {
+}  // namespace
+
+bool planar_row_interior(std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy, int n,
+                         const RgbImage& src) {
+  // Positions are linear along the row, so its ends bound every sample.
+  const std::int64_t tx0 = planar_bilinear_t(sx), tx1 = planar_bilinear_t(sx + (n - 1) * dx);
+  const std::int64_t ty0 = planar_bilinear_t(sy), ty1 = planar_bilinear_t(sy + (n - 1) * dy);
+  return std::min(tx0, tx1) >= 0 && (std::max(tx0, tx1) >> 4) + 1 <= src.width - 1 &&
+         std::min(ty0, ty1) >= 0 && (std::max(ty0, ty1) >> 4) + 1 <= src.height - 2;
+}
+
+void planar_bilinear_row_scalar(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx,
+                                std::int64_t dy, int n, const RgbImage& src) {
   const int w = src.width, h = src.height;
   const std::size_t stride = 3 * std::size_t(w);
-  // The 1/16 px position minus half a pixel: between pixel (ix, iy) and its
-  // right and lower neighbours, clamped to the image.
-  const auto tx_of = [](std::int64_t v) { return (v - (std::int64_t(1) << 19)) >> 16; };
-  // Positions are linear along the row, so its ends bound every sample:
-  // where all four neighbours of every sample are inside the image (and the
+  if (n <= 0) return;
+  // Where all four neighbours of every sample are inside the image (and the
   // 4-byte loads stay clear of its last byte), no clamping is needed.
-  const std::int64_t tx0 = tx_of(sx), tx1 = tx_of(sx + (n - 1) * dx);
-  const std::int64_t ty0 = tx_of(sy), ty1 = tx_of(sy + (n - 1) * dy);
-  const bool interior = std::min(tx0, tx1) >= 0 && (std::max(tx0, tx1) >> 4) + 1 <= w - 1 &&
-                        std::min(ty0, ty1) >= 0 && (std::max(ty0, ty1) >> 4) + 1 <= h - 2;
-  if (interior) {
+  if (planar_row_interior(sx, sy, dx, dy, n, src)) {
     const std::uint8_t* base = src.pixels.data();
-    for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
-      const std::int64_t tx = tx_of(sx), ty = tx_of(sy);
+    for (int k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+      const std::int64_t tx = planar_bilinear_t(sx), ty = planar_bilinear_t(sy);
       const int fx = int(tx & 15), fy = int(ty & 15);
       const std::uint8_t* a = base + std::size_t(ty >> 4) * stride + 3 * std::size_t(tx >> 4);
 #if defined(__SSE2__)
@@ -236,8 +290,8 @@ void bilinear_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_
     }
     return;
   }
-  for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
-    const std::int64_t tx = tx_of(sx), ty = tx_of(sy);
+  for (int k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+    const std::int64_t tx = planar_bilinear_t(sx), ty = planar_bilinear_t(sy);
     const int fx = int(tx & 15), fy = int(ty & 15);
     const int ix = int(tx >> 4), iy = int(ty >> 4);
     const int x0 = std::clamp(ix, 0, w - 1), x1 = std::clamp(ix + 1, 0, w - 1);
@@ -246,39 +300,67 @@ void bilinear_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_
   }
 }
 
-void nearest_row(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy,
-                 std::int64_t n, const RgbImage& src) {
-  for (std::int64_t k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
-    const std::uint8_t* s = src.at(int(sx >> kSourcePositionBits), int(sy >> kSourcePositionBits));
+void planar_nearest_row_scalar(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx,
+                               std::int64_t dy, int n, const RgbImage& src) {
+  const std::uint8_t* base = src.pixels.data();
+  const std::size_t stride = 3 * std::size_t(src.width);
+  for (int k = 0; k < n; ++k, sx += dx, sy += dy, o += 3) {
+    const std::uint8_t* s =
+        base + std::size_t(sy >> kSourcePositionBits) * stride + 3 * std::size_t(sx >> kSourcePositionBits);
     o[0] = s[0];
     o[1] = s[1];
     o[2] = s[2];
   }
 }
 
-}  // namespace
+void planar_labels_scalar(std::uint16_t* out, std::int64_t label, std::int64_t step, int n) {
+  for (int k = 0; k < n; ++k, label += step) {
+    const std::int64_t l = label >> 24;
+    out[k] = std::uint16_t(l < 0 ? 0 : (l > 65535 ? 65535 : l));
+  }
+}
+
+const PlanarKernels& planar_kernels_scalar() {
+  static const PlanarKernels k{planar_nearest_row_scalar, planar_bilinear_row_scalar, planar_labels_scalar};
+  return k;
+}
+
+const PlanarKernels& planar_kernels_for_cpu() {
+#ifdef MM_HAVE_PLANAR_SSE41
+  // MMDEC_CPU=scalar clears every flag, and with it AVX2 too.
+  if (cpu_flags() & kCpuSse41) return planar_cpu_has_avx2() ? planar_kernels_avx2() : planar_kernels_sse41();
+#endif
+  return planar_kernels_scalar();
+}
 
 void draw_warped(const PlacedBlock& p, int y_lo, int y_hi, const RgbImage& src, const LayerPointers& layer) {
+  static const PlanarKernels& kernels = planar_kernels_for_cpu();
+  const PlanarRowFn sample = p.bilinear ? kernels.bilinear_row : kernels.nearest_row;
   const PlanarPlacement& q = p.planar;
+  const std::int64_t row = y_lo - p.y0, width = p.x1 - p.x0;
+  // Each row's first pixel's source position and label, then per pixel
+  // along it (spec.md 5.1.5: the incremental forms give the same integers).
+  std::int64_t sx = q.sx + row * q.sx_step_y, sy = q.sy + row * q.sy_step_y;
+  std::int64_t label = q.label + row * q.label_step_y;
+  RowRange in_x(sx, q.sx_step_x, q.sx_step_y, q.src_x0, q.src_x1);
+  RowRange in_y(sy, q.sy_step_x, q.sy_step_y, q.src_y0, q.src_y1);
   for (int y = y_lo; y < y_hi; ++y) {
-    const std::int64_t row = y - p.y0;
-    const std::int64_t sx0 = q.sx + row * q.sx_step_y, sy0 = q.sy + row * q.sy_step_y;
-    std::int64_t first = 0, last = p.x1 - p.x0;
-    inside_range(sx0, q.sx_step_x, q.src_x0, q.src_x1, first, last);
-    inside_range(sy0, q.sy_step_x, q.src_y0, q.src_y1, first, last);
-    if (first >= last) continue;
-    const std::size_t i0 = layer.at(p.x0 + int(first), y);
-    const std::int64_t sx = sx0 + first * q.sx_step_x, sy = sy0 + first * q.sy_step_x, n = last - first;
-    if (p.bilinear)
-      bilinear_row(layer.rgb + 3 * i0, sx, sy, q.sx_step_x, q.sy_step_x, n, src);
-    else
-      nearest_row(layer.rgb + 3 * i0, sx, sy, q.sx_step_x, q.sy_step_x, n, src);
-    std::int64_t label = q.label + row * q.label_step_y + first * q.label_step_x;
-    for (std::int64_t k = 0; k < n; ++k, label += q.label_step_x) {
-      const std::int64_t l = label >> 24;
-      layer.label[i0 + std::size_t(k)] = std::uint16_t(l < 0 ? 0 : (l > 65535 ? 65535 : l));
+    std::int64_t first = 0, last = width;
+    in_x.clip(first, last);
+    in_y.clip(first, last);
+    if (first < last) {
+      const std::size_t i0 = layer.at(p.x0 + first, y);
+      const int n = int(last - first);
+      sample(layer.rgb + 3 * i0, sx + first * q.sx_step_x, sy + first * q.sy_step_x, q.sx_step_x, q.sy_step_x,
+             n, src);
+      kernels.labels(layer.label + i0, label + first * q.label_step_x, q.label_step_x, n);
+      fill_row(layer.covered + i0, std::uint8_t(1), std::size_t(n));
     }
-    std::memset(layer.covered + i0, 1, std::size_t(n));
+    in_x.next_row();
+    in_y.next_row();
+    sx += q.sx_step_y;
+    sy += q.sy_step_y;
+    label += q.label_step_y;
   }
 }
 

@@ -9,13 +9,32 @@
 namespace mm::dec {
 namespace {
 
-constexpr std::size_t kNodeCache = 6, kFaceCache = 3;
+// Geometries: those of the nodes the last faces named (two per arc, three
+// per lattice triangle), so playing a stream parses each node's GEOM once.
+constexpr std::size_t kNodeCache = 6, kFaceCache = 3, kGeometryCache = 6;
 
 }  // namespace
 
 void StreamDecoder::clear_caches() {
   nodes_.clear();
   faces_.clear();
+  geometries_.clear();
+}
+
+const bs::NodeGeometry* StreamDecoder::geometry(std::uint32_t node, const bs::ChunkRef& face_chunk,
+                                                std::uint32_t face_id, std::string& error) {
+  for (auto& [nid, g] : geometries_)
+    if (nid == node) return &g;
+  const bs::ChunkRef* chunk = records_->geometry(node);
+  if (!chunk)
+    return error = bs::describe(face_chunk, face_id) + ": node " + std::to_string(node) +
+                   " has no geometry (GEOM)",
+           nullptr;
+  bs::NodeGeometry g;
+  if (!bs::read_geometry(*chunk, header(), g, error)) return nullptr;
+  if (geometries_.size() >= kGeometryCache) geometries_.pop_front();
+  geometries_.emplace_back(node, std::move(g));
+  return &geometries_.back().second;
 }
 
 const StreamDecoder::NodePicture* StreamDecoder::node_image(std::uint32_t id, std::string& error) {
@@ -64,17 +83,15 @@ const bs::Face* StreamDecoder::face(std::uint32_t id, std::string& error) {
 bool StreamDecoder::gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& f, std::string& error) {
   // A planar face draws its sources' geometry, each source's blocks in its
   // node's drawing order; the layers are independent, so source after source.
-  bs::NodeGeometry g;
+  // The faces of an arc or a lattice share their nodes, so each node's
+  // geometry is parsed once and kept (geometries_).
   for (int s = 0; s < f.source_count; ++s) {
-    const std::uint32_t node = f.node_ids[std::size_t(s)];
-    const bs::ChunkRef* chunk = records_->geometry(node);
-    if (!chunk)
-      return error = bs::describe(face_chunk, f.face_id) + ": node " + std::to_string(node) +
-                     " has no geometry (GEOM)",
-             false;
-    if (!bs::read_geometry(*chunk, header(), g, error)) return false;
-    for (bs::Block& b : g.blocks) b.source = std::uint8_t(s);
-    f.blocks.insert(f.blocks.end(), g.blocks.begin(), g.blocks.end());
+    // Copied before the next look-up, which may evict it.
+    const bs::NodeGeometry* g = geometry(f.node_ids[std::size_t(s)], face_chunk, f.face_id, error);
+    if (!g) return false;
+    const std::size_t at = f.blocks.size();
+    f.blocks.insert(f.blocks.end(), g->blocks.begin(), g->blocks.end());
+    for (std::size_t i = at; i < f.blocks.size(); ++i) f.blocks[i].source = std::uint8_t(s);
   }
   return true;
 }

@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "mm/bitstream/node_geometry.h"
 #include "mm/bitstream/stream.h"
 #include "mm/common/image.h"
 #include "mm/core/synthesize.h"
@@ -51,10 +52,15 @@ class StreamDecoder {
   void clear_transparent(RgbImage& out) const;
   const bs::Face* face(std::uint32_t id, std::string& error);
   bool gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& face, std::string& error);
+  // Node `node`'s parsed geometry (GEOM), from the cache or read into it;
+  // errors name the face that wants it.
+  const bs::NodeGeometry* geometry(std::uint32_t node, const bs::ChunkRef& face_chunk, std::uint32_t face_id,
+                                   std::string& error);
 
   const bs::StreamScanner* records_;
   std::deque<std::pair<std::uint32_t, NodePicture>> nodes_;  // most recent last
   std::deque<std::pair<std::uint32_t, bs::Face>> faces_;
+  std::deque<std::pair<std::uint32_t, bs::NodeGeometry>> geometries_;  // by node, most recent last
   core::SynthesisScratch scratch_;
   RgbImage mosaic_;  // a hole patch's decoded tiles
   std::vector<std::uint8_t> alpha_;

@@ -52,4 +52,45 @@ bool place_planar(const bs::Block& b, int src_width, int src_height, const bs::P
 void draw_warped(const PlacedBlock& placed, int y_lo, int y_hi, const RgbImage& src,
                  const LayerPointers& layer);
 
+// The kernels of draw_warped, per run of a row: n >= 1 pixels whose source
+// positions (2^-20 px) are (sx, sy) + k (dx, dy), k < n, all inside the
+// source image. They write exactly the 3 n bytes at `o` (the bytes around
+// belong to other blocks). Vector versions give exactly the bytes of the
+// portable ones (cpu_features.h; tests/simd_kernels_test.cpp).
+using PlanarRowFn = void (*)(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx,
+                             std::int64_t dy, int n, const RgbImage& src);
+// n labels Clip3(0, 65535, (label + k step) >> 24).
+using PlanarLabelsFn = void (*)(std::uint16_t* out, std::int64_t label, std::int64_t step, int n);
+struct PlanarKernels {
+  PlanarRowFn nearest_row;   // the pixel containing each position
+  PlanarRowFn bilinear_row;  // planar_bilinear of spec.md 5.1.5
+  PlanarLabelsFn labels;
+};
+
+// (S - 2^19) >> 16: a source position, 2^-20 px, minus half a pixel, in 1/16 px.
+inline std::int64_t planar_bilinear_t(std::int64_t s) {
+  return (s - (std::int64_t(1) << 19)) >> 16;
+}
+// True when every bilinear sample of the run has its four neighbours inside
+// the image, with a row below the lower ones (so loads of up to 8 bytes from
+// the upper-left neighbour stay inside the image).
+bool planar_row_interior(std::int64_t sx, std::int64_t sy, std::int64_t dx, std::int64_t dy, int n,
+                         const RgbImage& src);
+
+void planar_nearest_row_scalar(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx,
+                               std::int64_t dy, int n, const RgbImage& src);
+void planar_bilinear_row_scalar(std::uint8_t* o, std::int64_t sx, std::int64_t sy, std::int64_t dx,
+                                std::int64_t dy, int n, const RgbImage& src);
+void planar_labels_scalar(std::uint16_t* out, std::int64_t label, std::int64_t step, int n);
+const PlanarKernels& planar_kernels_scalar();
+#if defined(__x86_64__) || defined(__i386__)
+#define MM_HAVE_PLANAR_SSE41 1
+const PlanarKernels& planar_kernels_sse41();  // call only where cpu_flags() has kCpuSse41
+// The SSE4.1 set with an AVX2 bilinear kernel; only where both are there.
+const PlanarKernels& planar_kernels_avx2();
+bool planar_cpu_has_avx2();
+#endif
+// The fastest set this machine runs.
+const PlanarKernels& planar_kernels_for_cpu();
+
 }  // namespace mm::core
