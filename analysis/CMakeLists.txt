@@ -11,6 +11,8 @@
 add_library(mm_analysis STATIC src/md5.cpp src/metrics.cpp)
 target_include_directories(mm_analysis PUBLIC include)
 target_link_libraries(mm_analysis PUBLIC mm_image PRIVATE opencv_core opencv_imgproc)
+# Position independent: linked into libmmenc.so (encoder/CMakeLists.txt).
+set_target_properties(mm_analysis PROPERTIES POSITION_INDEPENDENT_CODE ON)
 mm_project_warnings(mm_analysis)
 
 add_library(mm_analysis_stream STATIC src/stream_md5.cpp)

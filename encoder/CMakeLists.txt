@@ -25,3 +25,24 @@ pkg_check_modules(AOM REQUIRED IMPORTED_TARGET aom)
 target_link_libraries(mm_encoder PUBLIC mm_common mm_bitstream mm_core mm_analysis opencv_core opencv_imgproc
   PRIVATE PkgConfig::AOM)
 mm_project_warnings(mm_encoder)
+
+# libmmenc.so: the C API of encoder/include/mmenc/mmenc.h (for Python's
+# morphmap.encode and other callers outside C++), linked from the encoder's
+# own archives, built position independent for it. Only mmenc_* is exported
+# (the version script, written below, hides everything else, and
+# --exclude-libs the archives' symbols). Not installed yet.
+set_target_properties(mm_encoder PROPERTIES POSITION_INDEPENDENT_CODE ON)  # mm_analysis: analysis/CMakeLists.txt
+add_library(mmenc_shared SHARED src/mmenc_api.cpp)
+target_include_directories(mmenc_shared PUBLIC include PRIVATE src)
+target_link_libraries(mmenc_shared PRIVATE mm_encoder mm_analysis mm_common mm_bitstream mm_core)
+target_compile_definitions(mmenc_shared PRIVATE MMENC_BUILDING MMENC_VERSION_STRING="${PROJECT_VERSION}")
+set(mmenc_map ${CMAKE_CURRENT_BINARY_DIR}/mmenc.map)
+file(WRITE ${mmenc_map} "/* The symbols libmmenc.so exports: encoder/include/mmenc/mmenc.h. */\n{\n  global:\n    mmenc_*;\n  local:\n    *;\n};\n")
+set_target_properties(mmenc_shared PROPERTIES OUTPUT_NAME mmenc POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON VERSION ${PROJECT_VERSION} SOVERSION 0
+  LINK_DEPENDS ${mmenc_map})
+target_link_options(mmenc_shared PRIVATE "LINKER:--version-script=${mmenc_map}" "LINKER:--exclude-libs,ALL")
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_link_options(mmenc_shared PRIVATE "LINKER:--no-undefined")
+endif()
+mm_project_warnings(mmenc_shared)

@@ -154,7 +154,7 @@ target_compile_definitions(streaming_conformance_test PRIVATE MM_CONFORMANCE_DIR
 # python3; skipped (77) when it lacks numpy or pytest (scripts/install-deps).
 add_test(NAME python_module COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tests/run.py)
 set_tests_properties(python_module PROPERTIES LABELS python TIMEOUT 120 SKIP_RETURN_CODE 77
-  ENVIRONMENT "MORPHMAP_LIBMMDEC=$<TARGET_FILE:mmdec_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MORPHMAP_CONFORMANCE_DIR=${PROJECT_SOURCE_DIR}/conformance;MORPHMAP_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  ENVIRONMENT "MORPHMAP_LIBMMDEC=$<TARGET_FILE:mmdec_shared>;MORPHMAP_LIBMMENC=$<TARGET_FILE:mmenc_shared>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1;MORPHMAP_CONFORMANCE_DIR=${PROJECT_SOURCE_DIR}/conformance;MORPHMAP_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 
 # scripts/mm-slurm-encode on a one-node Slurm cluster started by the test
 # itself (slurmctld + slurmd in a temporary directory, auth/none, free local

@@ -1,4 +1,4 @@
-"""morphmap: decode morph-map streams (.mmv) from Python.
+"""morphmap: decode (and encode) morph-map streams (.mmv) from Python.
 
 Pure Python over the public C API of libmmdec (decoder/include/mmdec/mmdec.h)
 through ctypes; frames come out as numpy arrays.
@@ -13,6 +13,10 @@ through ctypes; frames come out as numpy arrays.
 
 The library is found, in this order, at $MORPHMAP_LIBMMDEC, in the build tree
 this file sits in (build/lib/libmmdec.so), then by ctypes.util.find_library.
+
+morphmap.encode(path, colors, depths, cameras, ...) encodes numpy frames
+through libmmenc (encoder/include/mmenc/mmenc.h; $MORPHMAP_LIBMMENC, else
+build/lib/libmmenc.so); see morphmap._encoder.
 """
 
 from __future__ import annotations
@@ -32,7 +36,8 @@ from ctypes import (CFUNCTYPE, POINTER, Structure, c_char_p, c_double, c_int, c_
 
 import numpy as np
 
-__all__ = ["open", "Stream", "StreamInfo", "FrameInfo", "Error", "library_version", "load_library"]
+__all__ = ["open", "Stream", "StreamInfo", "FrameInfo", "Error", "library_version", "load_library", "encode",
+           "Camera", "EncodeStats", "encoder_version", "load_encoder_library"]
 
 # ---------------------------------------------------------------------------
 # The C declarations of mmdec.h, field for field (tests/test_morphmap.py
@@ -428,3 +433,7 @@ def open(path, *, alpha=False, threads=0, max_pixels=0):  # noqa: A001 (as io.op
     for a stream the library refuses.
     """
     return Stream(path, alpha=alpha, threads=threads, max_pixels=max_pixels)
+
+
+# The encoder (libmmenc); after Error, which it raises.
+from ._encoder import Camera, EncodeStats, encode, encoder_version, load_encoder_library  # noqa: E402
