@@ -1,8 +1,6 @@
 // The C API of the encoder (encoder/include/mmenc/mmenc.h): the caller's
 // arrays as an mm::enc::FrameSource, mm::enc::encode_sequence over it, every
 // exception turned into an error code and a message.
-#include "mmenc/mmenc.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -18,6 +16,7 @@
 #include <vector>
 
 #include "mm/encoder/sequence_encoder.h"
+#include "mmenc/mmenc.h"
 
 namespace {
 
@@ -132,13 +131,14 @@ mm::Camera camera_of(const MmencCamera& c, std::uint32_t i) {
   const double k[4] = {c.fx, c.fy, c.cx, c.cy};
   const char* names[4] = {"fx", "fy", "cx", "cy"};
   for (int j = 0; j < 4; ++j)
-    if (!std::isfinite(k[j])) throw InputError(where + names[j] + " is " + num(k[j]) + ", not a finite number");
+    if (!std::isfinite(k[j]))
+      throw InputError(where + names[j] + " is " + num(k[j]) + ", not a finite number");
   if (!(c.fx > 0) || !(c.fy > 0))
     throw InputError(where + "focal lengths must be positive (fx " + num(c.fx) + ", fy " + num(c.fy) + ")");
   for (int j = 0; j < 12; ++j)
     if (!std::isfinite(c.cam_to_world[j]))
-      throw InputError(where + "cam_to_world[" + std::to_string(j / 4) + "][" + std::to_string(j % 4) + "] is " +
-                       num(c.cam_to_world[j]) + ", not a finite number");
+      throw InputError(where + "cam_to_world[" + std::to_string(j / 4) + "][" + std::to_string(j % 4) +
+                       "] is " + num(c.cam_to_world[j]) + ", not a finite number");
   mm::Camera cam;
   cam.k = {c.fx, c.fy, c.cx, c.cy};
   glm::dmat4 m(1.0);
@@ -147,13 +147,15 @@ mm::Camera camera_of(const MmencCamera& c, std::uint32_t i) {
   // As the transforms.json reader: a rigid pose or nothing.
   const glm::dmat3 rot(m);
   const double det = glm::determinant(rot);
-  if (std::abs(det) < 1e-6) throw InputError(where + "cam_to_world rotation is singular (det " + num(det) + ")");
+  if (std::abs(det) < 1e-6)
+    throw InputError(where + "cam_to_world rotation is singular (det " + num(det) + ")");
   const glm::dmat3 err = glm::transpose(rot) * rot - glm::dmat3(1.0);
   double max_err = 0;
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) max_err = std::max(max_err, std::abs(err[a][b]));
   if (max_err > 1e-3)
-    throw InputError(where + "cam_to_world rotation is not orthonormal (max |R^T R - I| = " + num(max_err) + ")");
+    throw InputError(where + "cam_to_world rotation is not orthonormal (max |R^T R - I| = " + num(max_err) +
+                     ")");
   if (det < 0) throw InputError(where + "cam_to_world rotation is a reflection (det " + num(det) + ")");
   cam.cam_to_world = m;
   return cam;

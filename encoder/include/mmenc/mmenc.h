@@ -57,18 +57,18 @@ extern "C" {
  * 8 bytes and naturally aligned, so the layout is the same on every data
  * model: 64 bytes, offsets 0, 4, 8, 12, 16, 24, 32, 36, 40, 44, 48, 52. */
 typedef struct MmencSettings {
-  uint32_t size;          /* sizeof(MmencSettings) */
-  int32_t quality;        /* lossy keyframes: 0 (worst) .. 100 (best), AV1 intra (--quality 80) */
-  int32_t keyint;         /* N > 0, MMENC_KEYINT_AUTO or MMENC_KEYINT_RD (--keyint auto) */
-  uint32_t lossless;      /* nonzero: lossless keyframes (--lossless; quality is then not used) */
-  double threshold;       /* quadtree threshold, px, > 0 (--threshold 1) */
-  double psnr_target;     /* MMENC_KEYINT_AUTO: worst in-between PSNR to keep, dB (--psnr-target 35) */
-  int32_t max_keyint;     /* MMENC_KEYINT_AUTO / RD: the longest arc, frames, >= 1 (--max-keyint 64) */
-  int32_t speed;          /* AV1 cpu-used 0..9 (--speed 6) */
-  uint32_t fps_num;       /* frame rate fps_num / fps_den, both > 0 (--fps 30) */
+  uint32_t size;      /* sizeof(MmencSettings) */
+  int32_t quality;    /* lossy keyframes: 0 (worst) .. 100 (best), AV1 intra (--quality 80) */
+  int32_t keyint;     /* N > 0, MMENC_KEYINT_AUTO or MMENC_KEYINT_RD (--keyint auto) */
+  uint32_t lossless;  /* nonzero: lossless keyframes (--lossless; quality is then not used) */
+  double threshold;   /* quadtree threshold, px, > 0 (--threshold 1) */
+  double psnr_target; /* MMENC_KEYINT_AUTO: worst in-between PSNR to keep, dB (--psnr-target 35) */
+  int32_t max_keyint; /* MMENC_KEYINT_AUTO / RD: the longest arc, frames, >= 1 (--max-keyint 64) */
+  int32_t speed;      /* AV1 cpu-used 0..9 (--speed 6) */
+  uint32_t fps_num;   /* frame rate fps_num / fps_den, both > 0 (--fps 30) */
   uint32_t fps_den;
-  uint32_t hole_patches;  /* nonzero: send hole pixels (--patches) */
-  uint32_t reserved[3];   /* zero */
+  uint32_t hole_patches; /* nonzero: send hole pixels (--patches) */
+  uint32_t reserved[3];  /* zero */
 } MmencSettings;
 
 /* One frame's camera (spec.md 2.2): pinhole fx, fy, cx, cy in pixels (the
