@@ -12,6 +12,7 @@ mm_codec_library(mm_decoder SOURCES
   src/picture_pool.cpp
   src/picture_ref.cpp
   src/stream_decoder.cpp
+  src/camera_view.cpp
   src/stream_session.cpp)
 target_include_directories(mm_decoder_objects PUBLIC include PRIVATE src)
 # mmdec_version() is the project's version.

@@ -16,12 +16,13 @@ using mm::dec::api::guarded;
 static_assert(offsetof(MmdecSettings, max_pixels) == 8 && offsetof(MmdecSettings, allocator) == 16);
 static_assert(sizeof(void*) != 8 ||
               (offsetof(MmdecSettings, logger_cookie) == 40 && offsetof(MmdecSettings, logger) == 48 &&
-               offsetof(MmdecSettings, max_frame_delay) == 56 && offsetof(MmdecSettings, output_alpha) == 60 &&
-               offsetof(MmdecSettings, reserved) == 64 && sizeof(MmdecSettings) == 72));
+               offsetof(MmdecSettings, max_frame_delay) == 56 &&
+               offsetof(MmdecSettings, output_alpha) == 60 && offsetof(MmdecSettings, reserved) == 64 &&
+               sizeof(MmdecSettings) == 72));
 static_assert(sizeof(void*) != 4 ||
               (offsetof(MmdecSettings, logger_cookie) == 28 && offsetof(MmdecSettings, logger) == 32 &&
-               offsetof(MmdecSettings, max_frame_delay) == 36 && offsetof(MmdecSettings, output_alpha) == 40 &&
-               offsetof(MmdecSettings, reserved) == 44));
+               offsetof(MmdecSettings, max_frame_delay) == 36 &&
+               offsetof(MmdecSettings, output_alpha) == 40 && offsetof(MmdecSettings, reserved) == 44));
 static_assert(sizeof(void (*)(void)) == sizeof(void*));
 // Pictures of programs built against 0.1.0 end at `ref`.
 static_assert(mm::dec::api::kPictureV1Size == offsetof(MmdecPicture, ref) + sizeof(void*));
@@ -141,9 +142,55 @@ int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture
   return guarded(c, "mmdec_synthesize", [&] {
     mm::RgbImage img = mm::dec::api::output_image(c);
     std::string why;
-    const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, img, why), why);
+    const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, 0, img, why), why);
     if (rc < 0) c->pool->give(std::move(img.pixels));
     return rc < 0 ? rc : hand_out(c, std::move(img), UINT32_MAX, out);
+  });
+}
+
+int mmdec_synthesize_at(MmdecContext* c, uint32_t face_id, uint32_t t, uint32_t t2, MmdecPicture* out) {
+  if (!c || !c->opened || !out) return MMDEC_ERR(EINVAL);
+  std::memset(out, 0, sizeof(*out));
+  return guarded(c, "mmdec_synthesize_at", [&] {
+    mm::RgbImage img = mm::dec::api::output_image(c);
+    std::string why;
+    const int rc = mm::dec::api::status_code(c, c->session.synthesize(face_id, t, t2, img, why), why);
+    if (rc < 0) c->pool->give(std::move(img.pixels));
+    return rc < 0 ? rc : hand_out(c, std::move(img), UINT32_MAX, out);
+  });
+}
+
+int mmdec_synthesize_camera(MmdecContext* c, const MmdecCamera* camera, MmdecPicture* out,
+                            MmdecViewPlace* place) {
+  if (!c || !c->opened || !camera || !out) return MMDEC_ERR(EINVAL);
+  std::memset(out, 0, sizeof(*out));
+  if (place) *place = MmdecViewPlace{};
+  return guarded(c, "mmdec_synthesize_camera", [&] {
+    mm::dec::ViewCamera cam;
+    cam.fx = camera->fx;
+    cam.fy = camera->fy;
+    cam.cx = camera->cx;
+    cam.cy = camera->cy;
+    std::copy(camera->cam_to_world, camera->cam_to_world + 12, cam.cam_to_world.begin());
+    std::string why;
+    if (!mm::dec::valid_camera(cam, why)) {
+      c->fail("mmdec_synthesize_camera: " + why);
+      return MMDEC_ERR(EINVAL);
+    }
+    mm::RgbImage img = mm::dec::api::output_image(c);
+    mm::dec::CameraPlacement where;
+    const int rc = mm::dec::api::status_code(c, c->session.synthesize_camera(cam, img, where, why), why);
+    if (rc < 0) {
+      c->pool->give(std::move(img.pixels));
+      return rc;
+    }
+    if (place) {
+      place->face_id = where.face_id;
+      place->t = where.t;
+      place->t2 = where.t2;
+      place->distance = where.distance;
+    }
+    return hand_out(c, std::move(img), UINT32_MAX, out);
   });
 }
 

@@ -1,5 +1,7 @@
 #include "stream_decoder.h"
 
+#include <algorithm>
+
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/fixed_point.h"
 #include "mm/core/hole_patch_decoder.h"
@@ -152,6 +154,36 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
     clear_transparent(out);
   }
   return true;
+}
+
+bool StreamDecoder::synthesize_camera(const ViewCamera& camera,
+                                      const std::function<bool(std::uint32_t)>& usable, RgbImage& out,
+                                      CameraPlacement& where, std::string& error) {
+  const auto node = [&](std::uint32_t id) -> std::optional<ViewCamera> {
+    const bs::ChunkRef* chunk = id < header().node_count ? records_->node(id) : nullptr;
+    return chunk ? node_camera(*chunk) : std::nullopt;
+  };
+  std::vector<FaceCameras> faces;
+  for (std::uint32_t id = 0; id < header().face_count; ++id) {
+    const bs::ChunkRef* chunk = records_->face(id);
+    if (!chunk || !usable(id)) continue;
+    if (std::optional<FaceCameras> f = face_cameras(*chunk, node)) faces.push_back(std::move(*f));
+  }
+  if (!place_camera(camera, faces, where, error)) return false;
+  // A node's own camera sees the node itself, as its frame does.
+  const FaceCameras& f = *std::find_if(faces.begin(), faces.end(),
+                                       [&](const FaceCameras& x) { return x.face_id == where.face_id; });
+  const std::uint32_t weight[3] = {bs::kTOne - where.t - where.t2, where.t, where.t2};
+  for (int s = 0; s < f.source_count; ++s)
+    if (weight[s] == bs::kTOne && same_camera(camera, f.nodes[std::size_t(s)])) {
+      const NodePicture* pic = node_image(f.node_ids[std::size_t(s)], error);
+      if (!pic) return false;
+      out = pic->image;
+      alpha_ = pic->alpha;
+      clear_transparent(out);
+      return true;
+    }
+  return synthesize_view(where.face_id, where.t, out, error, &where.params, where.t2);
 }
 
 bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string& error) {

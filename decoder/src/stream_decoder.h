@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "camera_view.h"
 #include "mm/bitstream/node_geometry.h"
 #include "mm/bitstream/stream.h"
 #include "mm/common/image.h"
@@ -27,6 +28,11 @@ class StreamDecoder {
   // `exact`: the frame's own projective params, if it carries them.
   bool synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error,
                        const std::vector<bs::ProjectiveParams>* exact = nullptr, std::uint32_t t2 = 0);
+  // mmdec_synthesize_camera: the view of `camera` from the face that serves
+  // it best among those `usable` accepts (camera_view.h); `where` receives
+  // the face, its weights and the params chosen.
+  bool synthesize_camera(const ViewCamera& camera, const std::function<bool(std::uint32_t)>& usable,
+                         RgbImage& out, CameraPlacement& where, std::string& error);
   // mmdec_motion_extent: the longest path of a block of face `face_id`
   // between the views at ta and tb (motion_extent.h).
   bool motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,

@@ -120,13 +120,20 @@ StreamSession::Status StreamSession::decode_frame(std::uint32_t index, RgbImage&
   return decoder_.decode_frame(index, out, error) ? Status::ok : Status::failed;
 }
 
-StreamSession::Status StreamSession::synthesize(std::uint32_t face_id, std::uint32_t t, RgbImage& out,
-                                                std::string& error) {
+StreamSession::Status StreamSession::synthesize(std::uint32_t face_id, std::uint32_t t, std::uint32_t t2,
+                                                RgbImage& out, std::string& error) {
   if (open()) {
     if (!records().has_header()) return Status::again;
     if (face_id < records().header().face_count && !schedule_.face_ready(face_id)) return Status::again;
   }
-  return decoder_.synthesize_view(face_id, t, out, error) ? Status::ok : Status::failed;
+  return decoder_.synthesize_view(face_id, t, out, error, nullptr, t2) ? Status::ok : Status::failed;
+}
+
+StreamSession::Status StreamSession::synthesize_camera(const ViewCamera& camera, RgbImage& out,
+                                                       CameraPlacement& where, std::string& error) {
+  if (open() && !records().has_header()) return Status::again;
+  const auto usable = [&](std::uint32_t id) { return !open() || schedule_.face_ready(id); };
+  return decoder_.synthesize_camera(camera, usable, out, where, error) ? Status::ok : Status::failed;
 }
 
 StreamSession::Status StreamSession::motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb,

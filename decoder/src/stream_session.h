@@ -59,7 +59,11 @@ class StreamSession {
   // Random access to what has arrived; `again` for what may still arrive.
   // Errors here do not end the stream.
   Status decode_frame(std::uint32_t index, RgbImage& out, std::string& error);
-  Status synthesize(std::uint32_t face_id, std::uint32_t t, RgbImage& out, std::string& error);
+  Status synthesize(std::uint32_t face_id, std::uint32_t t, std::uint32_t t2, RgbImage& out,
+                    std::string& error);
+  // Streaming: only the faces whose records have all arrived serve.
+  Status synthesize_camera(const ViewCamera& camera, RgbImage& out, CameraPlacement& where,
+                           std::string& error);
   Status motion_extent(std::uint32_t face_id, std::uint32_t ta, std::uint32_t tb, double& pixels,
                        std::string& error);
 

@@ -36,7 +36,7 @@ from ctypes import (CFUNCTYPE, POINTER, Structure, c_char_p, c_double, c_int, c_
 
 import numpy as np
 
-__all__ = ["open", "Stream", "StreamInfo", "FrameInfo", "Error", "library_version", "load_library", "encode",
+__all__ = ["open", "Stream", "StreamInfo", "FrameInfo", "ViewPlace", "Error", "library_version", "load_library", "encode",
            "Camera", "EncodeStats", "encoder_version", "load_encoder_library"]
 
 # ---------------------------------------------------------------------------
@@ -116,6 +116,26 @@ class MmdecFrameInfo(Structure):
     ]
 
 
+class MmdecCamera(Structure):
+    _fields_ = [
+        ("fx", c_double),
+        ("fy", c_double),
+        ("cx", c_double),
+        ("cy", c_double),
+        ("cam_to_world", c_double * 12),  # 3x4, row-major
+    ]
+
+
+class MmdecViewPlace(Structure):
+    _fields_ = [
+        ("face_id", c_uint32),
+        ("t", c_uint32),
+        ("t2", c_uint32),
+        ("reserved", c_uint32),
+        ("distance", c_double),
+    ]
+
+
 class MmdecDataProps(Structure):  # streaming (mmdec_send_data); not used here yet
     _fields_ = [
         ("timestamp", c_int64),
@@ -131,6 +151,8 @@ C_STRUCTS = {
     "MmdecStreamInfo": MmdecStreamInfo,
     "MmdecFrameInfo": MmdecFrameInfo,
     "MmdecDataProps": MmdecDataProps,
+    "MmdecCamera": MmdecCamera,
+    "MmdecViewPlace": MmdecViewPlace,
 }
 
 _Ctx = c_void_p  # MmdecContext*
@@ -143,6 +165,8 @@ _PROTOTYPES = {
     "mmdec_get_frame_info": (c_int, [_Ctx, c_uint32, POINTER(MmdecFrameInfo)]),
     "mmdec_decode_frame": (c_int, [_Ctx, c_uint32, POINTER(MmdecPicture)]),
     "mmdec_synthesize": (c_int, [_Ctx, c_uint32, c_uint32, POINTER(MmdecPicture)]),
+    "mmdec_synthesize_at": (c_int, [_Ctx, c_uint32, c_uint32, c_uint32, POINTER(MmdecPicture)]),
+    "mmdec_synthesize_camera": (c_int, [_Ctx, POINTER(MmdecCamera), POINTER(MmdecPicture), POINTER(MmdecViewPlace)]),
     "mmdec_motion_extent": (c_int, [_Ctx, c_uint32, c_uint32, c_uint32, POINTER(c_double)]),
     "mmdec_picture_unref": (None, [POINTER(MmdecPicture)]),
     "mmdec_last_error": (c_char_p, [_Ctx]),
@@ -214,6 +238,17 @@ class Error(Exception):
         if frame is not None:
             where.append(f"frame {frame}")
         super().__init__(": ".join(where + [message]))
+
+
+@dataclasses.dataclass(frozen=True)
+class ViewPlace:
+    """Where Stream.view placed a camera: the face, its weights t and t2 (of
+    sources 1 and 2), the distance from the camera to the face's nearest point."""
+
+    face_id: int
+    t: float
+    t2: float
+    distance: float
 
 
 @dataclasses.dataclass(frozen=True)
@@ -374,13 +409,40 @@ class Stream:
         kind = {MMDEC_FRAME_NODE: "node", MMDEC_FRAME_FACE: "face"}.get(fi.kind, str(fi.kind))
         return FrameInfo(kind=kind, ref_id=fi.ref_id, t=fi.t / T_ONE, t_units=fi.t)
 
-    def synthesize(self, face_id, t):
-        """The view of face `face_id` at t in [0, 1] (rounded to 1/65536), as
-        mmdec_synthesize: no hole patch, parameters blended from the face's
-        endpoints; not necessarily a coded frame."""
+    def synthesize(self, face_id, t, t2=0.0):
+        """The view of face `face_id` at t in [0, 1] (rounded to 1/65536), and
+        for a three-source face t2 (the weight of source 2; t + t2 <= 1), as
+        mmdec_synthesize(_at): no hole patch, parameters blended from the
+        face's endpoints; not necessarily a coded frame."""
         face_id = _u32(face_id, "face_id")
-        units = _t_units(t)
-        return self._picture(lambda p: self._lib.mmdec_synthesize(self._ctx, face_id, units, p))
+        units, units2 = _t_units(t), _t_units(t2, "t2")
+        return self._picture(lambda p: self._lib.mmdec_synthesize_at(self._ctx, face_id, units, units2, p))
+
+    def view(self, camera, with_place=False):
+        """The view of any camera (mmdec_synthesize_camera, docs/api.md):
+        `camera` has fx, fy, cx, cy (pixels of the stream's size) and a rigid
+        4x4 or 3x4 cam_to_world in OpenGL axes (morphmap.Camera, or a dict with
+        those keys, as transforms.json's frames). The face whose nodes come
+        nearest serves it, with params computed for the camera itself. With
+        with_place: (image, ViewPlace(face_id, t, t2, distance))."""
+        get = camera.get if isinstance(camera, dict) else lambda k: getattr(camera, k)
+        c = MmdecCamera()
+        try:
+            c.fx, c.fy, c.cx, c.cy = (float(get(k)) for k in ("fx", "fy", "cx", "cy"))
+            pose = [[float(v) for v in row] for row in get("cam_to_world")]
+        except (TypeError, ValueError, KeyError, AttributeError) as e:
+            raise Error(f"not a camera: {e}", self.path, -errno.EINVAL) from None
+        if len(pose) not in (3, 4) or any(len(row) != 4 for row in pose[:3]):
+            raise Error("cam_to_world must be 4x4 or 3x4", self.path, -errno.EINVAL)
+        for r in range(3):
+            for k in range(4):
+                c.cam_to_world[4 * r + k] = pose[r][k]
+        place = MmdecViewPlace()
+        image = self._picture(
+            lambda p: self._lib.mmdec_synthesize_camera(self._ctx, ctypes.byref(c), p, ctypes.byref(place)))
+        if not with_place:
+            return image
+        return image, ViewPlace(place.face_id, place.t / T_ONE, place.t2 / T_ONE, place.distance)
 
     def motion_extent(self, face_id, t0, t1):
         """The longest path in pixels any block of the face travels from t0 to t1 (in [0, 1])."""

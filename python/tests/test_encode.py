@@ -303,3 +303,38 @@ def test_c_api_refuses_null_and_empty_input():
     assert lib.mmenc_encode(None, 0, 0, 0, None, None, None, None, None, None, 0) == -22
     assert lib.mmenc_error_string(-22) == b"invalid argument"
     assert morphmap.encoder_version() == morphmap.library_version()
+
+
+def test_views_of_the_frames_cameras_are_the_frames(scene, tmp_path):
+    # Stream.view(camera) (issue 19's camera API): at a node's own camera the
+    # node itself; at an in-between's camera within the rounding of its
+    # coded params (docs/api.md: PSNR >= 40 dB); between two frames a view
+    # of its own; a camera off the path served from the nearest arc.
+    colors, depths, cameras = scene
+    path = tmp_path / "plane.mmv"
+    morphmap.encode(path, colors, depths, cameras, lossless=True, keyint=4)
+    with morphmap.open(path) as s:
+        for i, cam in enumerate(cameras):
+            view, place = s.view(cam, with_place=True)
+            frame = s[i]
+            if i % 4 == 0:
+                assert np.array_equal(view, frame), i
+            else:
+                assert place.face_id == i // 4 and abs(place.t - (i % 4) / 4) < 0.02, (i, place)
+                assert _psnr(view, frame) >= 40, (i, _psnr(view, frame))
+            assert place.distance < 1e-6, (i, place)
+        half = dict(cameras[1])
+        half["cam_to_world"] = (np.asarray(cameras[1]["cam_to_world"]) + np.asarray(cameras[2]["cam_to_world"])) / 2
+        view, place = s.view(half, with_place=True)
+        assert place.face_id == 0 and abs(place.t - 0.375) < 0.01, place
+        off = dict(cameras[2])
+        pose = np.array(cameras[2]["cam_to_world"], dtype=float)
+        pose[2, 3] += 0.5
+        off["cam_to_world"] = pose
+        _, place = s.view(off, with_place=True)
+        assert place.face_id == 0 and place.distance > 0.4, place
+        bad = dict(cameras[1], fx=0.0)
+        with pytest.raises(morphmap.Error, match="focal"):
+            s.view(bad)
+        with pytest.raises(morphmap.Error, match="camera"):
+            s.view({"fx": 1})

@@ -209,6 +209,40 @@ MMDEC_API int mmdec_decode_frame(MmdecContext* c, uint32_t frame_index, MmdecPic
  * (streaming: as mmdec_decode_frame). */
 MMDEC_API int mmdec_synthesize(MmdecContext* c, uint32_t face_id, uint32_t t, MmdecPicture* out);
 
+/* The same at barycentric weights (t, t2) / 65536 of the face's sources 1
+ * and 2, t + t2 <= 65536 (t2 = 0 for a two-source face): any view inside a
+ * lattice triangle. Added in 0.3.0. */
+MMDEC_API int mmdec_synthesize_at(MmdecContext* c, uint32_t face_id, uint32_t t, uint32_t t2,
+                                  MmdecPicture* out);
+
+/* A pinhole camera in spec.md 2.2's conventions: intrinsics in pixels of
+ * the stream's frame size, and the 3x4 camera-to-world matrix, row-major,
+ * OpenGL axes (the camera looks down -z; a rotation and a translation). */
+typedef struct MmdecCamera {
+  double fx, fy, cx, cy;
+  double cam_to_world[12];
+} MmdecCamera;
+
+/* Where mmdec_synthesize_camera placed a camera: the face, its weights, and
+ * the distance from the camera's centre to the face's nearest point (0
+ * inside an arc's segment or a lattice triangle), in the cameras' units. */
+typedef struct MmdecViewPlace {
+  uint32_t face_id, t, t2, reserved;
+  double distance;
+} MmdecViewPlace;
+
+/* The view of any camera (docs/api.md): the face whose nodes' centres come
+ * nearest the camera's centre, at the weights of that nearest point (a
+ * camera outside every face is served from the nearest point of the
+ * nearest face), with each source's projective params computed for the
+ * camera itself from the nodes' cameras (motion models 1 and 2; the
+ * paper's trajectories move by the weights alone). Floating point chooses
+ * the params; the view is then decoded exactly. `place` may be NULL.
+ * MMDEC_ERR(EINVAL) for a camera that is not finite or not rigid,
+ * MMDEC_ERR(EBADMSG) when no face can serve it. Added in 0.3.0. */
+MMDEC_API int mmdec_synthesize_camera(MmdecContext* c, const MmdecCamera* camera, MmdecPicture* out,
+                                      MmdecViewPlace* place);
+
 /* Motion extent: the longest path, in pixels, that any block of face
  * `face_id` travels while its view goes from t0 / 65536 to t1 / 65536 (as
  * mmdec_synthesize places the blocks, measured at a few instants between),
