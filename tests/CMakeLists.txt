@@ -58,6 +58,9 @@ set_tests_properties(cli_end_to_end PROPERTIES LABELS "unit;cli" TIMEOUT 300)
 add_test(NAME sprite_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sprite_cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/sprite_cli_work)
 set_tests_properties(sprite_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
+add_test(NAME camera_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/camera_cli_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/camera_cli_work)
+set_tests_properties(camera_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 mm_add_test(conformance_test SOURCES conformance_test.cpp LIBS mm_decoder mm_core mm_bitstream mm_analysis_stream
   LABELS conformance)

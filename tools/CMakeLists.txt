@@ -16,7 +16,7 @@ target_link_libraries(mm_scene_writer PUBLIC mm_scene PRIVATE mm_imageio nlohman
 mm_project_warnings(mm_scene_writer)
 
 add_executable(mmscene mmscene.cpp)
-target_link_libraries(mmscene PRIVATE mm_scene_writer CLI11::CLI11)
+target_link_libraries(mmscene PRIVATE mm_scene_writer mm_input CLI11::CLI11)
 mm_project_warnings(mmscene)
 
 # On the public C API only (motion blur, downsampling, Y4M output).

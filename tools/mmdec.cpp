@@ -191,6 +191,54 @@ int write_view(const MmdecOptions& o, const Stream& s) {
   return 0;
 }
 
+// --camera: the view of every camera of a transforms.json-style file, as
+// DIR/view_NNNNN.png (-o DIR) and MD5s (--md5), with where each was placed.
+int write_camera_views(const MmdecOptions& o, const Stream& s) {
+  mm::input::SequenceInfo cams;
+  try {
+    cams = mm::input::read_cameras(o.camera_json);
+  } catch (const mm::input::InputError& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 2;
+  }
+  if (cams.width != int(s.info.width) || cams.height != int(s.info.height)) {
+    std::fprintf(stderr, "mmdec: %s: the cameras are for %dx%d images, the stream %s is %ux%u\n",
+                 o.camera_json.c_str(), cams.width, cams.height, o.input.c_str(), s.info.width,
+                 s.info.height);
+    return 2;
+  }
+  try {
+    if (!o.out_dir.empty()) fs::create_directories(o.out_dir);
+    for (std::size_t i = 0; i < cams.frames.size(); ++i) {
+      const mm::Camera& c = cams.frames[i].camera;
+      MmdecCamera camera{c.k.fx, c.k.fy, c.k.cx, c.k.cy, {}};
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 4; ++col) camera.cam_to_world[4 * r + col] = c.cam_to_world[col][r];
+      mm::cli::Picture pic;
+      MmdecViewPlace place{};
+      if (pic.synthesize_camera(s.ctx(), camera, &place) < 0) {
+        std::fprintf(stderr, "mmdec: %s: camera %zu: %s\n", o.camera_json.c_str(), i,
+                     mmdec_last_error(s.ctx()));
+        return 1;
+      }
+      const std::string name = "view_" +
+                               std::string(5 - std::min<std::size_t>(5, std::to_string(i).size()), '0') +
+                               std::to_string(i) + ".png";
+      if (o.md5) std::printf("%s  %s\n", mm::analysis::picture_md5(*pic).c_str(), name.c_str());
+      if (!o.quiet)
+        std::fprintf(stderr, "mmdec: camera %zu: face %u at t %.4f, t2 %.4f, %.3g from it\n", i,
+                     place.face_id, place.t / 65536.0, place.t2 / 65536.0, place.distance);
+      if (!o.out_dir.empty())
+        write_shown_png(fs::path(o.out_dir) / name, mm::cli::box_downsample(to_image(*pic), o.downsample),
+                        *pic, s.backdrop());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mmdec: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
 // Everything the frame loop writes to or adds up.
 struct Outputs {
   std::FILE* report = stdout;  // stderr when stdout carries the Y4M stream
@@ -465,6 +513,7 @@ int run(const MmdecOptions& o) {
   if (const int r = open_stream(o, s); r != 0) return r;
   if (const int r = load_background(o, s); r != 0) return r;
   if (const int r = check_filters(o, s); r != 0) return r;
+  if (!o.camera_json.empty()) return write_camera_views(o, s);
   return o.view_t ? write_view(o, s) : decode_frames(o, s);
 }
 

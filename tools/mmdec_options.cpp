@@ -22,6 +22,10 @@ void add_output_options(CLI::App& app, MmdecOptions& o) {
   app.add_option("--t", o.view_t,
                  "Synthesise the view of --face at this t in [0, 1] instead of coded frames");
   app.add_option("--face", o.view_face, "Face for --t")->capture_default_str();
+  app.add_option(
+      "--camera", o.camera_json,
+      "Views of the cameras of a transforms.json-style FILE (pose and intrinsics, w and h; no images): "
+      "-o DIR gets DIR/view_NNNNN.png, --md5 prints their MD5s (docs/api.md: views of any camera)");
   app.add_option("--threads", o.threads, "Decoder threads (0: automatic); never changes the output");
 }
 

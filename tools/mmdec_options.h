@@ -20,6 +20,7 @@ struct MmdecOptions {
   std::string frames_text;       // --frames A:B
   std::optional<double> view_t;  // --t
   std::uint32_t view_face = 0;   // --face
+  std::string camera_json;       // --camera: views of these cameras
   int threads = 0;               // --threads (0: automatic)
   int downsample = 1;            // --downsample K
   int motion_blur = 1;           // --motion-blur: a fixed N, or 0 for auto

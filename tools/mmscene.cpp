@@ -9,6 +9,7 @@
 #include <string>
 
 #include "common/cli_util.h"
+#include "input/sequence_reader.h"
 #include "scene_writer/scene_writer.h"
 
 namespace {
@@ -50,6 +51,11 @@ int main(int argc, char** argv) {
   app.add_flag("--sprite", sprite,
                "Render only the checker ball on its pedestal, as a sprite: RGBA PNGs, alpha 0 (and depth "
                "+inf) where the object is not; encode with mmenc --alpha");
+  std::string cameras_json;
+  app.add_option(
+      "--cameras", cameras_json,
+      "Render exactly the cameras of a transforms.json-style FILE (pose and intrinsics, w and h; no "
+      "images needed) instead of a path, e.g. to check mmdec --camera against the truth");
   app.add_option("-o,--output", out_dir, "Output directory (created if missing)")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -85,6 +91,30 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (!cameras_json.empty()) {
+    std::vector<mm::Camera> cameras;
+    int w = 0, h = 0;
+    try {
+      const mm::input::SequenceInfo seq = mm::input::read_cameras(cameras_json);
+      for (const auto& f : seq.frames) cameras.push_back(f.camera);
+      w = seq.width;
+      h = seq.height;
+    } catch (const mm::input::InputError& e) {
+      std::fprintf(stderr, "mmscene: %s\n", e.what());
+      return 2;
+    }
+    mm::cli::Progress bar("mmscene", isatty(STDERR_FILENO) != 0);
+    try {
+      mm::scene::write_cameras(out_dir, cameras, {w, h, supersample, threads, sky, sprite},
+                               [&](int done, int total) { bar.update(done, total); });
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "mmscene: %s\n", e.what());
+      return 1;
+    }
+    std::printf("mmscene: %zu cameras of %s at %dx%d (supersample %d) -> %s/transforms.json\n",
+                cameras.size(), cameras_json.c_str(), w, h, supersample, out_dir.c_str());
+    return 0;
+  }
   mm::cli::Progress bar("mmscene", isatty(STDERR_FILENO) != 0);
   const auto start = std::chrono::steady_clock::now();
   try {

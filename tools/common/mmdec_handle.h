@@ -44,6 +44,10 @@ class Picture {
     reset();
     return hold(mmdec_decode_frame(ctx, frame, &pic_));
   }
+  int synthesize_camera(MmdecContext* ctx, const MmdecCamera& camera, MmdecViewPlace* place) {
+    reset();
+    return hold(mmdec_synthesize_camera(ctx, &camera, &pic_, place));
+  }
   int synthesize(MmdecContext* ctx, std::uint32_t face, std::uint32_t t) {
     reset();
     return hold(mmdec_synthesize(ctx, face, t, &pic_));

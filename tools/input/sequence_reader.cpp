@@ -159,7 +159,9 @@ json parse_json_file(const fs::path& path) {
 
 }  // namespace
 
-SequenceInfo read_sequence(const fs::path& transforms_json) {
+namespace {
+
+SequenceInfo read_json(const fs::path& transforms_json, bool cameras_only) {
   SequenceInfo seq;
   seq.json_path = transforms_json;
   const Context root_ctx(transforms_json, std::nullopt);
@@ -196,10 +198,14 @@ SequenceInfo read_sequence(const fs::path& transforms_json) {
     const auto has = [&](const std::string& key) { return frame.contains(key) || root.contains(key); };
 
     FrameInfo info;
-    info.image_path = file_field(frame, "file_path", base, ctx);
-    info.depth_path = file_field(frame, "depth_file_path", base, ctx);
+    if (!cameras_only) {
+      info.image_path = file_field(frame, "file_path", base, ctx);
+      info.depth_path = file_field(frame, "depth_file_path", base, ctx);
+    }
     int width = 0, height = 0;
-    if (has("w") || has("h")) {
+    if (cameras_only && !(has("w") && has("h"))) {
+      ctx.fail("missing field \"w\" or \"h\": a camera file gives the image size");
+    } else if (has("w") || has("h")) {
       const Field w = field("w"), h = field("h");
       width = integer(w.value, "w", w.ctx, 1);
       height = integer(h.value, "h", h.ctx, 1);
@@ -248,6 +254,16 @@ SequenceInfo read_sequence(const fs::path& transforms_json) {
     seq.frames.push_back(std::move(info));
   }
   return seq;
+}
+
+}  // namespace
+
+SequenceInfo read_sequence(const fs::path& transforms_json) {
+  return read_json(transforms_json, false);
+}
+
+SequenceInfo read_cameras(const fs::path& transforms_json) {
+  return read_json(transforms_json, true);
 }
 
 FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {

@@ -52,6 +52,10 @@ struct FrameData {
 
 // Parses and validates transforms.json only; images are read per frame.
 SequenceInfo read_sequence(const std::filesystem::path& transforms_json);
+// The cameras of a transforms.json-style file alone (mmdec --camera, mmscene
+// --cameras): frames need no file_path or depth_file_path (image_path and
+// depth_path stay empty), and the size must then be given ("w", "h").
+SequenceInfo read_cameras(const std::filesystem::path& transforms_json);
 
 // Reads and validates frame `index`'s colour and depth.
 // `alpha`: also its alpha channel (a sprite; an image without one is an

@@ -24,30 +24,69 @@ nlohmann::json rows_of(const glm::dmat4& m) {
   return rows;
 }
 
-}  // namespace
+// Renders frame `i` from `cam` into dir/images and dir/depth; its
+// transforms.json entry.
+nlohmann::json write_frame(const fs::path& dir, int i, const Camera& cam, const RenderSettings& render) {
+  const RenderedFrame f = render_museum(cam, render);
+  const std::string image = "images/" + frame_name(i, "png");
+  const std::string depth = "depth/" + frame_name(i, "exr");
+  if (render.sprite)
+    io::write_png(dir / image, f.color, f.alpha);
+  else
+    io::write_png(dir / image, f.color);
+  io::write_depth_exr(dir / depth, f.depth);
+  return {{"file_path", image}, {"depth_file_path", depth}, {"transform_matrix", rows_of(cam.cam_to_world)}};
+}
 
-void write_sequence(const fs::path& dir, const SequenceSettings& s, const ProgressFn& progress) {
-  const std::vector<PathFrame> path = make_camera_path(s.path, s.frames, s.lattice);
+void prepare(const fs::path& dir) {
   fs::create_directories(dir / "images");
   fs::create_directories(dir / "depth");
   // A stale transforms.json would describe frames we are about to replace.
   fs::remove(dir / "transforms.json");
+}
+
+}  // namespace
+
+void write_cameras(const fs::path& dir, const std::vector<Camera>& cameras, const RenderSettings& render,
+                   const ProgressFn& progress) {
+  prepare(dir);
+  nlohmann::json frames = nlohmann::json::array();
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    nlohmann::json entry = write_frame(dir, int(i), cameras[i], render);
+    const Intrinsics& k = cameras[i].k;
+    entry["fl_x"] = k.fx;
+    entry["fl_y"] = k.fy;
+    entry["cx"] = k.cx;
+    entry["cy"] = k.cy;
+    frames.push_back(std::move(entry));
+    if (progress) progress(int(i) + 1, int(cameras.size()));
+  }
+  nlohmann::json doc = {{"camera_model", "OPENCV"},
+                        {"w", render.width},
+                        {"h", render.height},
+                        {"depth_kind", "planar"},
+                        {"depth_unit_scale_factor", 1.0},
+                        {"mm_scene",
+                         {{"generator", "mmscene"},
+                          {"scene", "museum"},
+                          {"path", "cameras"},
+                          {"supersample", render.supersample},
+                          {"sky", render.open_sky}}},
+                        {"frames", std::move(frames)}};
+  if (render.sprite) doc["mm_scene"]["sprite"] = true;
+  io::write_text_file(dir / "transforms.json", doc.dump(2) + "\n");
+}
+
+void write_sequence(const fs::path& dir, const SequenceSettings& s, const ProgressFn& progress) {
+  const std::vector<PathFrame> path = make_camera_path(s.path, s.frames, s.lattice);
+  prepare(dir);
 
   Camera cam;
   cam.k = default_intrinsics(s.render.width, s.render.height);
   nlohmann::json frames = nlohmann::json::array();
   for (int i = 0; i < s.frames; ++i) {
     cam.cam_to_world = path[size_t(i)].cam_to_world;
-    const RenderedFrame f = render_museum(cam, s.render);
-    const std::string image = "images/" + frame_name(i, "png");
-    const std::string depth = "depth/" + frame_name(i, "exr");
-    if (s.render.sprite)
-      io::write_png(dir / image, f.color, f.alpha);
-    else
-      io::write_png(dir / image, f.color);
-    io::write_depth_exr(dir / depth, f.depth);
-    nlohmann::json entry = {
-        {"file_path", image}, {"depth_file_path", depth}, {"transform_matrix", rows_of(cam.cam_to_world)}};
+    nlohmann::json entry = write_frame(dir, i, cam, s.render);
     if (s.path == PathKind::grid)
       entry["lattice_index"] = {path[size_t(i)].lattice_col, path[size_t(i)].lattice_row};
     frames.push_back(std::move(entry));

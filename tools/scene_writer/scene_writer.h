@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <vector>
 
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
@@ -24,5 +25,10 @@ using ProgressFn = std::function<void(int done, int total)>;
 // DIR/transforms.json, so a directory with a transforms.json is complete.
 void write_sequence(const std::filesystem::path& dir, const SequenceSettings& settings,
                     const ProgressFn& progress = {});
+
+// The same for exactly these cameras (mmscene --cameras), each with its own
+// intrinsics in its frame; render's width and height are the image size.
+void write_cameras(const std::filesystem::path& dir, const std::vector<Camera>& cameras,
+                   const RenderSettings& render, const ProgressFn& progress = {});
 
 }  // namespace mm::scene
