@@ -26,6 +26,13 @@ if(MM_BUILD_TOOLS)
   mm_project_warnings(mmbench)
 endif()
 
+# Issue 19's interactive speed: views of random cameras inside a 2D lattice.
+add_executable(mm_view_bench view_bench.cpp mmbench_measure.cpp mmbench_peers.cpp)
+target_include_directories(mm_view_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(mm_view_bench PRIVATE mm_bench_common mm_analysis_reference mm_encoder mm_decoder mm_scene
+  opencv_photo opencv_rgbd CLI11::CLI11)
+mm_project_warnings(mm_view_bench)
+
 # Issue 17's measurement: a keyframe intra, against its synthesised
 # prediction as an AV1 reference, and as an AV1-coded prediction error.
 add_executable(mm_keyframe_prediction_bench keyframe_prediction_bench.cpp bd_rate.cpp)
