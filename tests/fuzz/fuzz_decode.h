@@ -22,7 +22,8 @@ inline constexpr std::uint32_t kMaxFrames = 64;
 // that recording them allocates nothing (fuzz_decoder_alloc_fail counts
 // allocations, and compares two decodes).
 struct Outcome {
-  static constexpr int kCalls = kMaxFrames + 2;  // frames, one past the end, the synthesised view
+  // Frames, one past the end, the synthesised views (at t; at t, t2; of a camera).
+  static constexpr int kCalls = kMaxFrames + 4;
   int open_rc = 0;
   int count = 0;
   int rc[kCalls] = {};
@@ -106,6 +107,17 @@ inline Outcome decode_all(const std::uint8_t* data, std::size_t size, int n_thre
     const int rc = mmdec_synthesize(c, 0, t, &p);
     if (t > bs::kTOne && rc == 0) fail("mmdec_synthesize accepted t > 65536");
     record(out, c, rc, p, info);
+    // Inside a triangle (t2 != 0 must fail on an arc), and a camera the
+    // stream's nodes serve (its node and face summaries parsed from the
+    // chunks), off centre by an amount the input chooses.
+    const int rc_at = mmdec_synthesize_at(c, 0, t / 2, t / 3, &p);
+    if (t / 2 + t / 3 > bs::kTOne && rc_at == 0) fail("mmdec_synthesize_at accepted t + t2 > 65536");
+    record(out, c, rc_at, p, info);
+    MmdecCamera cam{double(info.width), double(info.width), 0.5 * info.width, 0.5 * info.height, {}};
+    cam.cam_to_world[0] = cam.cam_to_world[5] = cam.cam_to_world[10] = 1;
+    cam.cam_to_world[3] = double(int(t % 201) - 100) / 50;
+    cam.cam_to_world[11] = double(int(t / 201 % 101) - 50) / 25;
+    record(out, c, mmdec_synthesize_camera(c, &cam, &p, nullptr), p, info);
   }
   mmdec_close(&c);
   if (c) fail("mmdec_close did not clear the context");
