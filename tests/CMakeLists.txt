@@ -180,3 +180,13 @@ set(MM_WASM_DIR ${PROJECT_SOURCE_DIR}/build-wasm CACHE PATH "scripts/build-wasm'
 add_test(NAME web_player COMMAND bash ${PROJECT_SOURCE_DIR}/web/test/web_test.sh ${MM_WASM_DIR}
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/web_work)
 set_tests_properties(web_player PROPERTIES LABELS web TIMEOUT 180 SKIP_RETURN_CODE 77)
+
+if(MM_BUILD_TOOLS)
+  # mmplay's walkthrough on a virtual X server: xdotool keys to three camera
+  # positions, screenshots equal to mmdec --camera's views there; skipped (77)
+  # when Xvfb, xdotool or mmplay (SDL2) is missing.
+  add_test(NAME mmplay_walk_on_xvfb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmplay_walk_test.sh
+    ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmplay_walk_work)
+  set_tests_properties(mmplay_walk_on_xvfb PROPERTIES LABELS "cli;player" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+

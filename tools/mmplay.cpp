@@ -11,9 +11,22 @@
 // Keys: space pause/play, left/right step one frame, home/end first/last
 // frame, q or escape quit. The window title names what is shown: "frame K of
 // N" for a coded frame, "view F:T/65536" for a view synthesised from face F.
+//
+// Walkthrough (--walk, or tab toggles it): a free camera, shown as
+// mmdec_synthesize_camera's view of it. It starts at frame 0's camera of
+// --cameras FILE (the scene's transforms.json; the C API does not expose the
+// node cameras), else at a default (fx = fy = width, centred principal
+// point, identity pose). W/S or up/down move along the view direction, A/D or
+// left/right strafe, Q/E down/up along world +Y, each press by --step (held:
+// by --step a frame), a drag turns (yaw about +Y, pitch about the camera's x,
+// --turn degrees a pixel), home goes back to the start, escape quits. The
+// title gives the move count, the face and weights that served the view,
+// its distance, and the time the view took against the frame budget.
 #define SDL_MAIN_HANDLED
 #include <SDL.h>
 #include <mmdec/mmdec.h>
+
+#include "mmplay_walk.h"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -22,6 +35,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,11 +71,12 @@ class Stream {
   Stream& operator=(const Stream&) = delete;
   ~Stream() { mmdec_close(&ctx_); }
 
-  bool open(const std::string& path, std::string& error) {
+  bool open(const std::string& path, int threads, std::string& error) {
     std::vector<std::uint8_t> bytes;
     if (!read_file(path, bytes, error)) return false;
     MmdecSettings settings;
     mmdec_default_settings(&settings);
+    settings.n_threads = threads;
     if (const int r = mmdec_open(&ctx_, bytes.data(), bytes.size(), &settings); r < 0) {
       error = ctx_ && *mmdec_last_error(ctx_) ? mmdec_last_error(ctx_) : mmdec_error_string(r);
       return false;
@@ -89,6 +104,7 @@ class Stream {
   }
 
   const MmdecStreamInfo& info() const { return info_; }
+  MmdecContext* ctx() const { return ctx_; }
   std::uint32_t last_frame() const { return info_.frame_count - 1; }
 
   // The view at path position p in [0, last_frame()]: on a coded frame (p
@@ -216,19 +232,32 @@ class Player {
       if (!drawn) return false;
       shown_ = v;
       have_shown_ = true;
+      shown_picture_ = true;
     }
-    const std::string title =
-        "mmplay - " + name_ + " - " + stream_.describe(v) + (state.empty() ? "" : " - ") + state;
+    set_title("mmplay - " + name_ + " - " + stream_.describe(v) + (state.empty() ? "" : " - ") + state);
+    return true;
+  }
+
+  // Shows a picture the caller decoded (the walkthrough's views), with
+  // `text` after the file's name in the title.
+  bool present(const MmdecPicture& pic, const std::string& text, std::string& error) {
+    if (!draw(pic, error)) return false;
+    have_shown_ = false;  // what show() would decode is no longer on screen
+    shown_picture_ = true;
+    set_title("mmplay - " + name_ + " - " + text);
+    return true;
+  }
+
+  void set_title(const std::string& title) {
     if (title != title_) {
       SDL_SetWindowTitle(window_, title.c_str());
       title_ = title;
     }
-    return true;
   }
 
   // Presents the last picture again (after the window was exposed).
   void refresh() {
-    if (!have_shown_) return;
+    if (!shown_picture_) return;
     SDL_Surface* dst = SDL_GetWindowSurface(window_);
     if (dst && dst->w == int(scaled_w_) && !scaled_.empty()) blit();
   }
@@ -280,6 +309,7 @@ class Player {
   std::size_t scaled_w_ = 0, scaled_h_ = 0;
   View shown_;
   bool have_shown_ = false;
+  bool shown_picture_ = false;  // scaled_ holds what is on screen
   std::string title_;
 };
 
@@ -300,8 +330,10 @@ std::optional<std::pair<std::uint32_t, double>> parse_view(const std::string& te
 }
 
 struct PlayOptions {
-  std::string input, view_text, screenshot_path;
-  bool loop = false, autoexit = false, start_paused = false;
+  std::string input, view_text, screenshot_path, cameras_path;
+  bool loop = false, autoexit = false, start_paused = false, walk = false;
+  double step = 0.05, turn_rate = 0.2;
+  int threads = 2;
   std::optional<double> fps;
   std::optional<std::uint32_t> start, frame;
   int scale = 1;
@@ -311,7 +343,9 @@ struct PlayOptions {
 int parse_options(int argc, char** argv, PlayOptions& o) {
   CLI::App app{
       "mmplay: play a morph-map stream; drag the mouse sideways to move the viewpoint between keyframes\n"
-      "keys: space pause/play, left/right step, home/end, q quit",
+      "keys: space pause/play, left/right step, home/end, q quit, tab walkthrough\n"
+      "walkthrough: W/S or up/down forward/back, A/D or left/right strafe, Q/E down/up, drag to turn, "
+      "home back to the start, escape quit",
       "mmplay"};
   app.add_option("input", o.input, "Stream (.mmv)")->required();
   app.add_flag("--loop", o.loop, "Start again after the last frame");
@@ -321,6 +355,19 @@ int parse_options(int argc, char** argv, PlayOptions& o) {
   app.add_option("--frame", o.frame, "Show this frame, paused");
   app.add_option("--view", o.view_text, "Show the view of face FACE at T in [0, 1] (FACE:T), paused");
   app.add_flag("--paused", o.start_paused, "Start paused");
+  app.add_flag("--walk", o.walk, "Start in the walkthrough: a free camera (tab toggles it)");
+  app.add_option("--cameras", o.cameras_path,
+                 "The scene's transforms.json: the walkthrough starts at its frame 0's camera "
+                 "(default: fx = fy = width, centred, identity pose)");
+  app.add_option("--step", o.step, "Walkthrough: scene units a key press (or a frame held) moves")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--turn", o.turn_rate, "Walkthrough: degrees a pixel dragged turns")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "Decoder threads (MmdecSettings.n_threads, chosen at open)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   app.add_option("--scale", o.scale, "Show each pixel as N x N pixels")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();
@@ -338,11 +385,17 @@ int parse_options(int argc, char** argv, PlayOptions& o) {
 // Everything that can be wrong with the stream or the options, reported
 // before a window opens: -1 when all is well, else the exit status. A --view
 // is decoded once here, so that a bad one fails now.
-int check_start(const PlayOptions& o, Stream& stream, std::optional<View>& fixed_view) {
+int check_start(const PlayOptions& o, Stream& stream, std::optional<View>& fixed_view, MmdecCamera& start) {
   std::string error;
-  if (!stream.open(o.input, error)) {
+  if (!stream.open(o.input, o.threads, error)) {
     std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
     return 1;
+  }
+  start = mmplay::default_camera(stream.info().width, stream.info().height);
+  if (!o.cameras_path.empty() &&
+      !mmplay::read_start_camera(o.cameras_path, stream.info().width, stream.info().height, start, error)) {
+    std::fprintf(stderr, "mmplay: --cameras %s\n", error.c_str());
+    return 2;
   }
   for (const auto& [name, value] : {std::pair{"--start", o.start}, std::pair{"--frame", o.frame}})
     if (value && *value > stream.last_frame()) {
@@ -490,10 +543,165 @@ class Playback {
   double next_frame_;
 };
 
+// The walkthrough: a free camera moved by keys and drags, shown as
+// mmdec_synthesize_camera's view. A view is synthesised on every frame in
+// which the camera moved; the title keeps the last one's time against the
+// frame budget (1 / --fps, default 1/30 s). The C API offers no per-view
+// speed switch (the thread count is fixed at open: --threads), so a view
+// over budget is reported ("over budget"), not degraded.
+class Walk {
+ public:
+  Walk(const PlayOptions& o, const MmdecCamera& start)
+      : options_(o), start_(start), camera_(start), period_(1.0 / o.fps.value_or(30.0)) {}
+
+  bool active() const { return active_; }
+  void set_active(bool on) {
+    active_ = on;
+    dirty_ = true;
+    held_.clear();
+    dragging_ = false;
+  }
+  bool running() const { return running_; }
+
+  void wait_for_frame() {
+    const double wait = next_frame_ - now();
+    if (wait > 0 && !SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) {
+      SDL_PumpEvents();
+      if (!SDL_HasEvents(SDL_FIRSTEVENT, SDL_LASTEVENT)) SDL_Delay(Uint32(std::min(10.0, wait * 1000.0)));
+    }
+  }
+
+  // Returns true when the event toggles the walkthrough off.
+  bool handle(const SDL_Event& e, Player& player) {
+    switch (e.type) {
+      case SDL_QUIT: running_ = false; break;
+      case SDL_WINDOWEVENT:
+        if (e.window.event == SDL_WINDOWEVENT_EXPOSED) player.refresh();
+        break;
+      case SDL_KEYDOWN: {
+        if (e.key.repeat) break;  // held keys move once a frame (tick)
+        const SDL_Keycode k = e.key.keysym.sym;
+        if (k == SDLK_ESCAPE) running_ = false;
+        if (k == SDLK_TAB) return true;
+        if (k == SDLK_HOME) camera_ = start_, ++moves_, dirty_ = true;
+        if (const auto m = move_of(k)) {
+          apply(*m);
+          held_[k] = now();
+        }
+        break;
+      }
+      case SDL_KEYUP: held_.erase(e.key.keysym.sym); break;
+      case SDL_MOUSEBUTTONDOWN:
+        if (e.button.button == SDL_BUTTON_LEFT) dragging_ = true, drag_x_ = e.button.x, drag_y_ = e.button.y;
+        break;
+      case SDL_MOUSEMOTION:
+        if (dragging_) {
+          const int dx = e.motion.x - drag_x_, dy = e.motion.y - drag_y_;
+          drag_x_ = e.motion.x, drag_y_ = e.motion.y;
+          if (dx || dy) {
+            mmplay::turn(camera_, -dx * options_.turn_rate, -dy * options_.turn_rate);
+            ++moves_;
+            dirty_ = true;
+          }
+        }
+        break;
+      case SDL_MOUSEBUTTONUP:
+        if (e.button.button == SDL_BUTTON_LEFT) dragging_ = false;
+        break;
+      default: break;
+    }
+    return false;
+  }
+
+  // Once a frame: keys held longer than a press (0.25 s) move again, then
+  // the view of a camera that moved is synthesised and shown.
+  bool frame(Stream& stream, Player& player, std::string& error) {
+    const double t = now();
+    if (t < next_frame_) return true;
+    next_frame_ = std::max(next_frame_ + period_, t);
+    for (const auto& [key, since] : held_)
+      if (t - since > 0.25)
+        if (const auto m = move_of(key)) apply(*m);
+    if (!dirty_) return true;
+    dirty_ = false;
+    MmdecPicture pic;
+    MmdecViewPlace place{};
+    const double t0 = now();
+    const int r = mmdec_synthesize_camera(stream.ctx(), &camera_, &pic, &place);
+    const double ms = (now() - t0) * 1000.0;
+    if (r < 0) {
+      if (!have_good_) return error = mmdec_last_error(stream.ctx()), false;
+      // Nowhere to be served from (or a motion out of the format's bounds):
+      // back to the last camera that was, with the reason in the title.
+      camera_ = good_;
+      player.set_title("mmplay - walk #" + std::to_string(moves_) + " - blocked: " +
+                       mmdec_last_error(stream.ctx()));
+      return true;
+    }
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "walk #%u - at (%.3f, %.3f, %.3f) - face %u t %.4f t2 %.4f - distance %.3g - %.2f ms "
+                  "(budget %.1f ms%s)",
+                  moves_, camera_.cam_to_world[3], camera_.cam_to_world[7], camera_.cam_to_world[11],
+                  place.face_id, place.t / 65536.0, place.t2 / 65536.0, place.distance, ms, period_ * 1000.0,
+                  ms > period_ * 1000.0 ? ", over budget" : "");
+    const bool ok = player.present(pic, text, error);
+    mmdec_picture_unref(&pic);
+    good_ = camera_;
+    have_good_ = true;
+    return ok;
+  }
+
+ private:
+  static double now() { return double(SDL_GetPerformanceCounter()) / double(SDL_GetPerformanceFrequency()); }
+  static std::optional<mmplay::Move> move_of(SDL_Keycode k) {
+    switch (k) {
+      case SDLK_w: case SDLK_UP: return mmplay::Move::forward;
+      case SDLK_s: case SDLK_DOWN: return mmplay::Move::back;
+      case SDLK_d: case SDLK_RIGHT: return mmplay::Move::right;
+      case SDLK_a: case SDLK_LEFT: return mmplay::Move::left;
+      case SDLK_e: return mmplay::Move::up;
+      case SDLK_q: return mmplay::Move::down;
+      default: return std::nullopt;
+    }
+  }
+  void apply(mmplay::Move m) {
+    mmplay::move(camera_, m, options_.step);
+    ++moves_;
+    dirty_ = true;
+  }
+
+  const PlayOptions& options_;
+  const MmdecCamera start_;
+  MmdecCamera camera_, good_{};
+  bool have_good_ = false, active_ = false, running_ = true, dirty_ = true, dragging_ = false;
+  std::map<SDL_Keycode, double> held_;  // key -> when it went down
+  int drag_x_ = 0, drag_y_ = 0;
+  unsigned moves_ = 0;
+  const double period_;
+  double next_frame_ = 0;
+};
+
 // Shows, handles the events and advances until quit: the exit status.
-int play(const PlayOptions& o, Stream& stream, Player& player, Playback& playback) {
+int play(const PlayOptions& o, Stream& stream, Player& player, Playback& playback, Walk& walk) {
   std::string error;
-  while (playback.running()) {
+  while (playback.running() && walk.running()) {
+    if (walk.active()) {
+      if (!walk.frame(stream, player, error)) {
+        std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
+        return 1;
+      }
+      if (!o.screenshot_path.empty()) {
+        if (player.screenshot(o.screenshot_path, error)) return 0;
+        std::fprintf(stderr, "mmplay: %s\n", error.c_str());
+        return 1;
+      }
+      walk.wait_for_frame();
+      SDL_Event e;
+      while (SDL_PollEvent(&e))
+        if (walk.handle(e, player)) walk.set_active(false);
+      continue;
+    }
     if (!player.show(playback.view(stream), playback.paused() ? "paused" : "", error)) {
       std::fprintf(stderr, "mmplay: %s: %s\n", o.input.c_str(), error.c_str());
       return 1;
@@ -505,8 +713,14 @@ int play(const PlayOptions& o, Stream& stream, Player& player, Playback& playbac
     }
     playback.wait_for_events();
     SDL_Event e;
-    while (SDL_PollEvent(&e)) playback.handle(e, player);
-    playback.advance();
+    while (SDL_PollEvent(&e)) {
+      if (e.type == SDL_KEYDOWN && e.key.keysym.sym == SDLK_TAB && !e.key.repeat) {
+        walk.set_active(true);
+        break;
+      }
+      playback.handle(e, player);
+    }
+    if (!walk.active()) playback.advance();
   }
   return 0;
 }
@@ -518,7 +732,8 @@ int main(int argc, char** argv) {
   if (const int status = parse_options(argc, argv, o); status >= 0) return status;
   Stream stream;
   std::optional<View> fixed_view;
-  if (const int status = check_start(o, stream, fixed_view); status >= 0) return status;
+  MmdecCamera start{};
+  if (const int status = check_start(o, stream, fixed_view, start); status >= 0) return status;
 
   SDL_SetMainReady();
   Player player(stream, o.input.substr(o.input.find_last_of('/') + 1), o.scale);
@@ -528,5 +743,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   Playback playback(o, stream, fixed_view);
-  return play(o, stream, player, playback);
+  Walk walk(o, start);
+  walk.set_active(o.walk);
+  return play(o, stream, player, playback, walk);
 }
