@@ -190,3 +190,9 @@ if(MM_BUILD_TOOLS)
   set_tests_properties(mmplay_walk_on_xvfb PROPERTIES LABELS "cli;player" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
+# Rendering less (issue 18): render_museum with a pixel mask, its ray count,
+# the glossy spheres; mmscene --only-frames and --pixels from the command line.
+mm_add_test(scene_subset_test SOURCES scene_subset_test.cpp LIBS mm_scene)
+add_test(NAME mmscene_subset_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmscene_subset_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmscene_subset_work)
+set_tests_properties(mmscene_subset_cli PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)

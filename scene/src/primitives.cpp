@@ -25,6 +25,7 @@ bool intersect(const RoomShell& room, const Ray& ray, Hit& hit) {
   if (axis < 0) return false;
   const glm::dvec3 p = ray.origin + best * ray.dir;
   hit.t = best;
+  hit.sphere = false;
   hit.normal = glm::dvec3(0);
   hit.normal[axis] = positive ? -1.0 : 1.0;
   if (axis == 1) {
@@ -71,6 +72,7 @@ bool intersect(const Box& box, const Ray& ray, double t_min, Hit& hit) {
   glm::dvec3 ln(0);
   ln[enter_axis] = ld[enter_axis] > 0 ? -1.0 : 1.0;
   hit.t = t0;
+  hit.sphere = false;
   // Back to world: the inverse of the rotation above.
   hit.normal = glm::dvec3(c * ln.x + s * ln.z, ln.y, -s * ln.x + c * ln.z);
   const int u_axis = enter_axis == 0 ? 2 : 0;
@@ -97,6 +99,7 @@ bool intersect(const Sphere& sphere, const Ray& ray, double t_min, Hit& hit) {
   hit.surface = {std::atan2(n.x, n.z) * sphere.radius, std::asin(std::clamp(n.y, -1.0, 1.0)) * sphere.radius};
   hit.face = 0;
   hit.material = sphere.material;
+  hit.sphere = true;
   return true;
 }
 
@@ -119,6 +122,7 @@ bool intersect(const Cylinder& cyl, const Ray& ray, double t_min, Hit& hit) {
         hit.surface = {std::atan2(nx, nz) * cyl.radius, y};
         hit.face = 0;
         hit.material = cyl.material;
+        hit.sphere = false;
         found = true;
       }
     }
@@ -136,6 +140,7 @@ bool intersect(const Cylinder& cyl, const Ray& ray, double t_min, Hit& hit) {
       hit.surface = {px, pz};
       hit.face = 1 + cap;
       hit.material = cyl.material;
+      hit.sphere = false;
       found = true;
     }
   }

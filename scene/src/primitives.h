@@ -18,6 +18,7 @@ struct Hit {
   glm::dvec2 surface{0};  // texture coordinates in metres
   int face = 0;           // which face of a box / part of a shape
   int material = 0;
+  bool sphere = false;    // the shape hit is a sphere (glossy when asked)
 };
 
 // The inside of an axis-aligned box: the room. The viewer is always inside.

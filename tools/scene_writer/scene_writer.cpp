@@ -1,7 +1,9 @@
 #include "scene_writer/scene_writer.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "io/image_io.h"
@@ -24,18 +26,68 @@ nlohmann::json rows_of(const glm::dmat4& m) {
   return rows;
 }
 
-// Renders frame `i` from `cam` into dir/images and dir/depth; its
-// transforms.json entry.
-nlohmann::json write_frame(const fs::path& dir, int i, const Camera& cam, const RenderSettings& render) {
-  const RenderedFrame f = render_museum(cam, render);
+// Renders frame `i` from `cam` into dir/images and dir/depth, if the subset
+// asks for it; its transforms.json entry (a camera only if not rendered).
+nlohmann::json write_frame(const fs::path& dir, int i, const Camera& cam, const RenderSettings& render,
+                           const FrameSubset& subset, SubsetReport& report) {
+  nlohmann::json camera_only = {{"transform_matrix", rows_of(cam.cam_to_world)}};
+  // Not rendered: no files of an earlier run may pose as this frame.
+  const auto forget = [&] {
+    fs::remove(dir / "images" / frame_name(i, "png"));
+    fs::remove(dir / "depth" / frame_name(i, "exr"));
+    return camera_only;
+  };
+  report.rendered.push_back(false);
+  report.rays.push_back(0);
+  report.masked_pixels.push_back(0);
+  if (subset.only_frames && !std::binary_search(subset.only_frames->begin(), subset.only_frames->end(), i))
+    return forget();
+  RenderedFrame f;
+  if (subset.pixel_masks) {
+    const fs::path mask_file = *subset.pixel_masks / frame_name(i, "png");
+    if (!fs::exists(mask_file)) return forget();
+    const RgbImage m = io::read_rgb8(mask_file);
+    if (m.width != render.width || m.height != render.height)
+      throw std::runtime_error("--pixels: " + mask_file.string() + " is " + std::to_string(m.width) + "x" +
+                               std::to_string(m.height) + ", the frames are " + std::to_string(render.width) +
+                               "x" + std::to_string(render.height));
+    std::vector<std::uint8_t> mask(std::size_t(m.width) * std::size_t(m.height));
+    std::uint64_t count = 0;
+    for (int y = 0; y < m.height; ++y)
+      for (int x = 0; x < m.width; ++x) {
+        const bool on = m.at(x, y)[0] != 0;
+        mask[std::size_t(y) * std::size_t(m.width) + std::size_t(x)] = on ? 255 : 0;
+        count += on;
+      }
+    f = render_museum(cam, render, mask);
+    report.masked_pixels.back() = count;
+  } else {
+    f = render_museum(cam, render);
+    report.masked_pixels.back() = std::uint64_t(render.width) * std::uint64_t(render.height);
+  }
+  report.rendered.back() = true;
+  report.rays.back() = f.rays;
+  report.total_rays += f.rays;
+  ++report.frames_rendered;
   const std::string image = "images/" + frame_name(i, "png");
   const std::string depth = "depth/" + frame_name(i, "exr");
-  if (render.sprite)
+  if (!f.alpha.empty())
     io::write_png(dir / image, f.color, f.alpha);
   else
     io::write_png(dir / image, f.color);
   io::write_depth_exr(dir / depth, f.depth);
   return {{"file_path", image}, {"depth_file_path", depth}, {"transform_matrix", rows_of(cam.cam_to_world)}};
+}
+
+// transforms.json's record of a subset.
+void describe_subset(nlohmann::json& doc, const RenderSettings& render, const FrameSubset& subset,
+                     const SubsetReport& report) {
+  if (render.glossy) doc["mm_scene"]["glossy"] = true;
+  if (subset.only_frames || subset.pixel_masks) {
+    doc["mm_scene"]["frames_rendered"] = report.frames_rendered;
+    doc["mm_scene"]["rays"] = report.total_rays;
+  }
+  if (subset.pixel_masks) doc["mm_scene"]["pixels"] = true;
 }
 
 void prepare(const fs::path& dir) {
@@ -47,12 +99,55 @@ void prepare(const fs::path& dir) {
 
 }  // namespace
 
-void write_cameras(const fs::path& dir, const std::vector<Camera>& cameras, const RenderSettings& render,
-                   const ProgressFn& progress) {
+std::optional<std::vector<int>> parse_frame_list(const std::string& text, int frame_count, std::string& error) {
+  std::vector<int> out;
+  auto number = [&](const std::string& t, int& v) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) {
+      error = "'" + t + "' is not a frame index";
+      return false;
+    }
+    v = std::stoi(t);
+    if (v >= frame_count) {
+      error = "frame " + t + " is not in [0, " + std::to_string(frame_count - 1) + "]";
+      return false;
+    }
+    return true;
+  };
+  std::size_t pos = 0;
+  if (text.empty()) {
+    error = "the list is empty";
+    return std::nullopt;
+  }
+  while (pos <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    const std::size_t dash = item.find('-');
+    int a = 0, b = 0;
+    if (dash == std::string::npos) {
+      if (!number(item, a)) return std::nullopt;
+      b = a;
+    } else {
+      if (!number(item.substr(0, dash), a) || !number(item.substr(dash + 1), b)) return std::nullopt;
+      if (b < a) {
+        error = "range '" + item + "' runs backwards";
+        return std::nullopt;
+      }
+    }
+    for (int v = a; v <= b; ++v) out.push_back(v);
+    pos = comma + 1;
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+SubsetReport write_cameras(const fs::path& dir, const std::vector<Camera>& cameras, const RenderSettings& render,
+                           const ProgressFn& progress, const FrameSubset& subset) {
   prepare(dir);
+  SubsetReport report;
   nlohmann::json frames = nlohmann::json::array();
   for (std::size_t i = 0; i < cameras.size(); ++i) {
-    nlohmann::json entry = write_frame(dir, int(i), cameras[i], render);
+    nlohmann::json entry = write_frame(dir, int(i), cameras[i], render, subset, report);
     const Intrinsics& k = cameras[i].k;
     entry["fl_x"] = k.fx;
     entry["fl_y"] = k.fy;
@@ -74,19 +169,22 @@ void write_cameras(const fs::path& dir, const std::vector<Camera>& cameras, cons
                           {"sky", render.open_sky}}},
                         {"frames", std::move(frames)}};
   if (render.sprite) doc["mm_scene"]["sprite"] = true;
+  describe_subset(doc, render, subset, report);
   io::write_text_file(dir / "transforms.json", doc.dump(2) + "\n");
+  return report;
 }
 
-void write_sequence(const fs::path& dir, const SequenceSettings& s, const ProgressFn& progress) {
+SubsetReport write_sequence(const fs::path& dir, const SequenceSettings& s, const ProgressFn& progress) {
   const std::vector<PathFrame> path = make_camera_path(s.path, s.frames, s.lattice);
   prepare(dir);
+  SubsetReport report;
 
   Camera cam;
   cam.k = default_intrinsics(s.render.width, s.render.height);
   nlohmann::json frames = nlohmann::json::array();
   for (int i = 0; i < s.frames; ++i) {
     cam.cam_to_world = path[size_t(i)].cam_to_world;
-    nlohmann::json entry = write_frame(dir, i, cam, s.render);
+    nlohmann::json entry = write_frame(dir, i, cam, s.render, s.subset, report);
     if (s.path == PathKind::grid)
       entry["lattice_index"] = {path[size_t(i)].lattice_col, path[size_t(i)].lattice_row};
     frames.push_back(std::move(entry));
@@ -117,7 +215,9 @@ void write_sequence(const fs::path& dir, const SequenceSettings& s, const Progre
   };
   if (s.render.sprite) doc["mm_scene"]["sprite"] = true;
   if (s.path == PathKind::grid) doc["mm_scene"]["lattice"] = {s.lattice.cols, s.lattice.rows};
+  describe_subset(doc, s.render, s.subset, report);
   io::write_text_file(dir / "transforms.json", doc.dump(2) + "\n");
+  return report;
 }
 
 }  // namespace mm::scene

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "mm/common/camera.h"
@@ -21,16 +22,40 @@ struct RenderSettings {
   // around it: alpha 255 where the pixel centre's ray hits it, else 0 (colour
   // 0, depth +inf).
   bool sprite = false;
+  // A view-dependent material (issue 18): a white Blinn-Phong highlight from
+  // the sun on the spheres, so a point's colour depends on where it is seen
+  // from. Off: diffuse only, byte-identical to the renderer without it. Depth
+  // and every other surface are unchanged.
+  bool glossy = false;
 };
 
 struct RenderedFrame {
   RgbImage color;
   DepthImage depth;                 // planar depth in metres
-  std::vector<std::uint8_t> alpha;  // sprite only: width * height, 0 or 255
+  std::vector<std::uint8_t> alpha;  // sprite or masked: width * height, 0 or 255
+  // Primary rays cast (the depth ray at each pixel centre and the K x K
+  // colour samples; for odd K the middle sample is the centre ray itself, so
+  // K*K per pixel; for even K, K*K + 1).
+  std::uint64_t rays = 0;
 };
 
 // Deterministic: the same camera and settings give the same bytes whatever
 // the thread count.
 RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings);
+
+// Renders only the pixels whose `mask` byte (width * height, row-major) is
+// nonzero: there colour and depth are exactly those of the full render; every
+// other pixel has colour 0, depth +inf and alpha 0, and casts no ray. `alpha`
+// is always filled (255 where rendered and, for a sprite, the object is hit).
+RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings,
+                            std::span<const std::uint8_t> mask);
+
+// The spheres of the museum (the surfaces --glossy makes shiny), for tests
+// that need to know which pixels see one.
+struct SphereShape {
+  glm::dvec3 center;
+  double radius = 0;
+};
+std::vector<SphereShape> museum_spheres();
 
 }  // namespace mm::scene
