@@ -20,6 +20,7 @@
 #include "mm/scene/render.h"
 #include "mmbench.h"
 #include "mmdec/mmdec.h"
+#include "museum_lattice.h"
 
 namespace {
 
@@ -56,29 +57,13 @@ int main(int argc, char** argv) {
   for (const std::string& size : sizes) {
     int w = 0, h = 0;
     if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2) return 2;
-    const auto poses = mm::scene::make_camera_path(mm::scene::PathKind::grid, cols * rows, {cols, rows});
-    std::vector<mm::Camera> cams;
-    std::vector<mm::scene::RenderedFrame> frames;
-    for (const auto& pose : poses) {
-      mm::Camera cam;
-      cam.k = mm::scene::default_intrinsics(w, h);
-      cam.cam_to_world = pose.cam_to_world;
-      cams.push_back(cam);
-      frames.push_back(mm::scene::render_museum(cam, {w, h, 1, 0}));
-    }
-    mm::enc::FrameSource src;
-    src.frame_count = frames.size();
-    src.width = w;
-    src.height = h;
-    src.camera = [&](std::size_t i) { return cams[i]; };
-    src.load = [&](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
-      c = frames[i].color;
-      d = frames[i].depth;
-    };
-    src.lattice = [&](std::size_t i) { return std::pair{poses[i].lattice_col, poses[i].lattice_row}; };
+    const mm::testing::MuseumLattice l = mm::testing::render_museum_lattice(cols, rows, w, h);
+    const auto& poses = l.poses;
+    const auto& cams = l.cameras;
+    const auto& frames = l.frames;
     mm::enc::LatticeSettings settings;
     mm::enc::LatticeStats stats;
-    const std::vector<std::uint8_t> bytes = mm::enc::encode_lattice(src, settings, stats);
+    const std::vector<std::uint8_t> bytes = mm::enc::encode_lattice(l.source(), settings, stats);
     const mm::bench::Floor floor = mm::bench::measure_floor(frames[0].color, frames[2].color, 15);
     // Random centres inside the lattice's rectangle of nodes (cols 0..4,
     // rows 0..2), with frame 0's orientation and intrinsics.

@@ -13,6 +13,7 @@
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"
+#include "museum_lattice.h"
 #include "museum_source.h"
 
 namespace {
@@ -108,38 +109,19 @@ TEST(CameraView, AtAPathFramesCameraTheViewIsThatFrame) {
 }
 
 TEST(CameraView, InsideALatticeTheViewIsTheFrameThere) {
-  constexpr int cols = 5, rows = 3, w = 96, h = 64;
-  const auto poses = mm::scene::make_camera_path(mm::scene::PathKind::grid, cols * rows, {cols, rows});
-  std::vector<mm::Camera> cams;
-  std::vector<mm::scene::RenderedFrame> frames;
-  for (const auto& pose : poses) {
-    mm::Camera cam;
-    cam.k = mm::scene::default_intrinsics(w, h);
-    cam.cam_to_world = pose.cam_to_world;
-    cams.push_back(cam);
-    frames.push_back(mm::scene::render_museum(cam, {w, h, 1, 0}));
-  }
-  mm::enc::FrameSource src;
-  src.frame_count = frames.size();
-  src.width = w;
-  src.height = h;
-  src.camera = [&](std::size_t i) { return cams[i]; };
-  src.load = [&](std::size_t i, mm::RgbImage& col, mm::DepthImage& d) {
-    col = frames[i].color;
-    d = frames[i].depth;
-  };
-  src.lattice = [&](std::size_t i) { return std::pair{poses[i].lattice_col, poses[i].lattice_row}; };
+  const mm::testing::MuseumLattice l = mm::testing::render_museum_lattice(5, 3, 96, 64);
+  const std::vector<mm::Camera>& cams = l.cameras;
   mm::enc::LatticeSettings settings;
   settings.step = 2;
   mm::enc::LatticeStats stats;
-  const std::vector<std::uint8_t> bytes = mm::enc::encode_lattice(src, settings, stats);
+  const std::vector<std::uint8_t> bytes = mm::enc::encode_lattice(l.source(), settings, stats);
   MmdecSettings ds;
   mmdec_default_settings(&ds);
   MmdecContext* c = nullptr;
   ASSERT_EQ(mmdec_open(&c, bytes.data(), bytes.size(), &ds), 0);
   double worst = 1e9;
   int interior = 0;
-  for (std::uint32_t i = 0; i < frames.size(); ++i) {
+  for (std::uint32_t i = 0; i < l.frames.size(); ++i) {
     const Pair p = decode_and_view(c, i, cams[i]);
     EXPECT_LT(p.place.distance, 1e-6) << i;  // the grid's cameras lie in the lattice's plane
     interior += p.place.t2 > 0 && p.place.t > 0;

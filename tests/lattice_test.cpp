@@ -11,40 +11,18 @@
 #include "mm/scene/camera_path.h"
 #include "mm/scene/render.h"
 #include "mmdec/mmdec.h"
+#include "museum_lattice.h"
 
 namespace {
 
-struct Lattice {
-  std::vector<mm::scene::RenderedFrame> frames;
-  std::vector<mm::Camera> cameras;
-  std::vector<mm::scene::PathFrame> poses;
-};
+using Lattice = mm::testing::MuseumLattice;
 
 Lattice render_lattice(int cols, int rows, int w, int h) {
-  Lattice l;
-  l.poses = mm::scene::make_camera_path(mm::scene::PathKind::grid, cols * rows, {cols, rows});
-  for (const auto& p : l.poses) {
-    mm::Camera c;
-    c.k = mm::scene::default_intrinsics(w, h);
-    c.cam_to_world = p.cam_to_world;
-    l.cameras.push_back(c);
-    l.frames.push_back(mm::scene::render_museum(c, {w, h, 1, 0}));
-  }
-  return l;
+  return mm::testing::render_museum_lattice(cols, rows, w, h);
 }
 
 mm::enc::FrameSource source_of(const Lattice& l) {
-  mm::enc::FrameSource s;
-  s.frame_count = l.frames.size();
-  s.width = l.frames[0].color.width;
-  s.height = l.frames[0].color.height;
-  s.camera = [&l](std::size_t i) { return l.cameras[i]; };
-  s.load = [&l](std::size_t i, mm::RgbImage& c, mm::DepthImage& d) {
-    c = l.frames[i].color;
-    d = l.frames[i].depth;
-  };
-  s.lattice = [&l](std::size_t i) { return std::pair{l.poses[i].lattice_col, l.poses[i].lattice_row}; };
-  return s;
+  return l.source();
 }
 
 TEST(Lattice, ViewsBetweenNodesBeatTheNearestNodeByEightDb) {
