@@ -11,6 +11,7 @@ mm_codec_library(mm_bitstream SOURCES
   src/crc32.cpp
   src/frame_params.cpp
   src/node_geometry.cpp
+  src/predicted_keyframe.cpp
   src/stream.cpp)
 target_include_directories(mm_bitstream_objects PUBLIC include)
 target_link_libraries(mm_bitstream_objects PUBLIC PkgConfig::ZSTD)

@@ -20,6 +20,7 @@ mm_codec_library(mm_core SOURCES
   src/merge_two_sse41.cpp
   src/planar_block.cpp
   src/planar_block_sse41.cpp
+  src/predicted_keyframe.cpp
   src/synthesize.cpp
   src/worker_pool.cpp)
 target_include_directories(mm_core_objects PUBLIC include)

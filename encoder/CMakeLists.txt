@@ -8,6 +8,7 @@ add_library(mm_encoder STATIC
   src/correspondence.cpp
   src/face_encoder.cpp
   src/hole_patch_encoder.cpp
+  src/keyframe_chain.cpp
   src/keyframe_encoder.cpp
   src/keyframe_planner.cpp
   src/lattice_encoder.cpp

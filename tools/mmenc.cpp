@@ -25,6 +25,8 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
   return {{"frames", s.frames},
           {"keyframes", s.keyframes},
           {"keyframe_indices", s.keyframe_indices},
+          {"predicted_keyframes", s.predicted_keyframes},
+          {"keyframe_payloads_if_intra", s.bytes_intra_equivalent},
           {"faces", s.faces},
           {"arcs_tried", s.arcs_tried},
           {"width", seq.width},
@@ -32,6 +34,8 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"bytes",
            {{"total", s.bytes_total},
             {"keyframes", s.bytes_keyframes},
+            {"intra_keyframes", s.bytes_keyframes - s.bytes_predicted_keyframes},
+            {"predicted_keyframes", s.bytes_predicted_keyframes},
             {"maps", s.bytes_maps},
             {"hole_pixels", s.bytes_holes},
             {"other", s.bytes_other}}},
@@ -122,17 +126,20 @@ int encode_lattice(const MmencOptions& o, const mm::enc::FrameSource& source, mm
 void report_sequence(const MmencOptions& o, const mm::enc::SequenceStats& stats) {
   const mm::enc::SequenceSettings& settings = o.settings;
   if (!o.quiet)
-    std::fprintf(
-        stderr,
-        "mmenc: %zu frames (%zu keyframes) -> %s: %zu bytes (keyframes %zu, maps %zu, sent pixels %zu in "
-        "%zu "
-        "tiles of %zu frames, other %zu), "
-        "%.0f bytes/frame, %.1f kbit/s, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
-        stats.frames, stats.keyframes, o.output.c_str(), stats.bytes_total, stats.bytes_keyframes,
-        stats.bytes_maps, stats.bytes_holes, stats.patch_tiles, stats.patched_frames, stats.bytes_other,
-        double(stats.bytes_total) / double(stats.frames), kbps(stats.bytes_total, stats.frames, settings),
-        stats.blocks, stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
-        stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
+    std::fprintf(stderr,
+                 "mmenc: %zu frames (%zu keyframes, %zu predicted) -> %s: %zu bytes (keyframes %zu, of them "
+                 "predicted %zu; "
+                 "maps %zu, sent pixels %zu in "
+                 "%zu "
+                 "tiles of %zu frames, other %zu), "
+                 "%.0f bytes/frame, %.1f kbit/s, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
+                 stats.frames, stats.keyframes, stats.predicted_keyframes, o.output.c_str(),
+                 stats.bytes_total, stats.bytes_keyframes, stats.bytes_predicted_keyframes, stats.bytes_maps,
+                 stats.bytes_holes, stats.patch_tiles, stats.patched_frames, stats.bytes_other,
+                 double(stats.bytes_total) / double(stats.frames),
+                 kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
+                 stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
+                 stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
   if (settings.target_bytes == 0) return;
   if (stats.target_met) {
     if (!o.quiet)

@@ -11,7 +11,7 @@ namespace {
 // The options as typed, before they become SequenceSettings.
 struct Raw {
   std::string fps_text = "30", keyint_text = "auto", motion = "planar", quadtree = "threshold";
-  int quality = 80, speed = 6, max_block = 32, geometry_block = 128, max_keyint = 64;
+  int quality = 80, speed = 6, max_block = 32, geometry_block = 128, max_keyint = 64, intra_every = 8;
   double psnr_target = 35.0, psnr_drop = 4.0, threshold = 1.0, quadratic_tolerance = 0.25;
   double patch_lambda = 1.0, map_lambda = 1.0;
   bool lossless = false, nearest = false, no_quadratic = false, patches = false, patch_any_tile = false;
@@ -63,6 +63,12 @@ void add_block_and_keyframe_options(CLI::App& app, MmencOptions& o, Raw& r) {
                  "Size target, kbit/s at the frame rate: keyframes placed as for --psnr-target, then the "
                  "highest --quality whose stream fits")
       ->check(CLI::PositiveNumber);
+  app.add_option("--intra-every", r.intra_every,
+                 "With --motion planar: at least every Nth keyframe is coded intra; the others may be coded "
+                 "against the previous keyframe drawn to their camera (predicted keyframes, bitstream 2.2), "
+                 "so a seek decodes at most N keyframes per source. 1: every keyframe intra")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--speed", r.speed, "AV1 encoder speed (libaom cpu-used), 0..9")
       ->capture_default_str()
       ->check(CLI::Range(0, 9));
@@ -182,6 +188,7 @@ void fill_settings(const Raw& r, mm::enc::SequenceSettings& settings) {
   settings.keyframe.lossless = r.lossless;
   settings.keyframe.quality = r.quality;
   settings.keyframe.speed = r.speed;
+  settings.intra_every = r.intra_every;
   settings.bilinear = !r.nearest;
   settings.hole_patches = r.patches;
   settings.rd_quadtree = r.quadtree == "rd";

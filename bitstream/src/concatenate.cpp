@@ -3,10 +3,21 @@
 #include <cstring>
 
 #include "mm/bitstream/byte_io.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 
 namespace mm::bs {
 namespace {
+
+// Where node() (spec.md 3.5) keeps keyframe_codec and where its payload,
+// whose first field is a predicted keyframe's ref_node_id, starts.
+constexpr std::size_t kNodeCodecOffset = 144, kNodePayloadOffset = 149;
+
+// A predicted keyframe (whose payload holds at least its ref_node_id; a
+// shorter one fails when decoded, in the joined stream as in its segment).
+bool names_reference(const std::vector<std::uint8_t>& node) {
+  return node.size() >= kNodePayloadOffset + 4 && node[kNodeCodecOffset] == kKeyframePredicted;
+}
 
 void put_u32(std::vector<std::uint8_t>& p, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[at + std::size_t(i)] = std::uint8_t(v >> (8 * i));
@@ -68,6 +79,9 @@ std::vector<std::uint8_t> renumbered_record(const char* type, const std::uint8_t
   if (is_geometry) return p;
   if (is_node) {
     put_u32(p, 4, get_u32(p.data() + 4) + base.frame);  // the informative frame_index
+    // A predicted keyframe names its reference inside its keyframe payload.
+    if (names_reference(p))
+      put_u32(p, kNodePayloadOffset, get_u32(p.data() + kNodePayloadOffset) + base.node);
   } else {
     const std::uint8_t source_count = p[4];
     for (std::size_t k = 0; k < source_count; ++k)
@@ -96,6 +110,8 @@ void append_segment(std::span<const std::uint8_t> segment, const StreamMap& map,
       const std::vector<std::uint8_t> p = renumbered_record(type, payload, size, base);
       writer.record(type, get_u32(p.data()), p);
       if (type[0] == 'G') writer.raise_version_major(kVersionMajorGeometry);
+      if (type[0] == 'N' && names_reference(p))
+        writer.raise_version_minor_geometry(kVersionMinorPredictedKeyframes);
     } else if (std::memcmp(type, "PTCH", 4) == 0) {
       std::vector<std::uint8_t> p(payload, payload + size);
       const std::uint32_t frame = get_u32(p.data()) + base.frame;

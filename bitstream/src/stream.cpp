@@ -7,6 +7,7 @@
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
 #include "mm/bitstream/node_geometry.h"
+#include "mm/bitstream/predicted_keyframe.h"
 
 namespace mm::bs {
 namespace {
@@ -142,6 +143,7 @@ void StreamWriter::node(const Node& n) {
     w.bytes(n.alpha);
   }
   chunk("NODE", n.node_id, w.data());
+  if (n.keyframe_codec == kKeyframePredicted) raise_version_minor_geometry(kVersionMinorPredictedKeyframes);
 }
 
 void StreamWriter::face(const Face& f, int zstd_level) {
@@ -554,7 +556,7 @@ bool read_node(const ChunkRef& c, Node& n, std::string& error, bool alpha) {
   const std::uint32_t payload_size = r.u32();
   if (!r.ok() || (alpha ? r.remaining() < payload_size : r.remaining() != payload_size))
     return error = where + ": keyframe payload size is wrong", false;
-  if (n.keyframe_codec > 1)
+  if (n.keyframe_codec > kKeyframePredicted)
     return error = where + ": unknown keyframe_codec " + std::to_string(n.keyframe_codec), false;
   const std::uint8_t* p = r.take(payload_size);
   n.payload.assign(p, p + payload_size);

@@ -4,8 +4,10 @@
 
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/fixed_point.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/core/hole_patch_decoder.h"
 #include "mm/core/keyframe_decoder.h"
+#include "mm/core/predicted_keyframe.h"
 #include "motion_extent.h"
 
 namespace mm::dec {
@@ -23,15 +25,12 @@ void StreamDecoder::clear_caches() {
   geometries_.clear();
 }
 
-const bs::NodeGeometry* StreamDecoder::geometry(std::uint32_t node, const bs::ChunkRef& face_chunk,
-                                                std::uint32_t face_id, std::string& error) {
+const bs::NodeGeometry* StreamDecoder::geometry(std::uint32_t node, const std::string& who,
+                                                std::string& error) {
   for (auto& [nid, g] : geometries_)
     if (nid == node) return &g;
   const bs::ChunkRef* chunk = records_->geometry(node);
-  if (!chunk)
-    return error = bs::describe(face_chunk, face_id) + ": node " + std::to_string(node) +
-                   " has no geometry (GEOM)",
-           nullptr;
+  if (!chunk) return error = who + ": node " + std::to_string(node) + " has no geometry (GEOM)", nullptr;
   bs::NodeGeometry g;
   if (!bs::read_geometry(*chunk, header(), g, error)) return nullptr;
   if (geometries_.size() >= kGeometryCache) geometries_.pop_front();
@@ -39,24 +38,101 @@ const bs::NodeGeometry* StreamDecoder::geometry(std::uint32_t node, const bs::Ch
   return &geometries_.back().second;
 }
 
-const StreamDecoder::NodePicture* StreamDecoder::node_image(std::uint32_t id, std::string& error) {
-  for (auto& [nid, pic] : nodes_)
-    if (nid == id) return &pic;
+StreamDecoder::NodeRef StreamDecoder::cached_node(std::uint32_t id) const {
+  for (const auto& [nid, pic] : nodes_)
+    if (nid == id) return pic;
+  return nullptr;
+}
+
+bool StreamDecoder::parse_link(std::uint32_t id, ChainLink& link, std::string& error) const {
   const bs::ChunkRef* chunk = records_->node(id);
-  if (!chunk) return error = "node " + std::to_string(id) + " is not in the stream", nullptr;
-  bs::Node node;
-  if (!bs::read_node(*chunk, node, error, header().alpha)) return nullptr;
-  NodePicture pic;
+  if (!chunk) return error = "node " + std::to_string(id) + " is not in the stream", false;
+  link.id = id;
+  link.chunk = chunk;
+  if (!bs::read_node(*chunk, link.node, error, header().alpha)) return false;
+  if (link.node.keyframe_codec != bs::kKeyframePredicted) return true;
+  // spec.md 5.6.3, in its order: the payload alone, then the stream.
+  const std::string where = bs::describe(*chunk, id) + ": ";
   std::string why;
-  if (!core::decode_keyframe(node.keyframe_codec, node.payload.data(), node.payload.size(),
-                             int(header().width), int(header().height), pic.image, why, threads))
-    return error = bs::describe(*chunk, id) + ": " + why, nullptr;
-  if (header().alpha && !bs::decode_alpha_mask(node.alpha.data(), node.alpha.size(), int(header().width),
-                                               int(header().height), pic.alpha, why))
-    return error = bs::describe(*chunk, id) + ": " + why, nullptr;
-  if (nodes_.size() >= kNodeCache) nodes_.pop_front();
-  nodes_.emplace_back(id, std::move(pic));
-  return &nodes_.back().second;
+  if (!bs::read_predicted_keyframe(link.node.payload.data(), link.node.payload.size(), link.predicted, why))
+    return error = where + why, false;
+  const std::uint32_t ref = link.predicted.ref_node_id;
+  const std::string ref_name = "predicted keyframe: reference node " + std::to_string(ref);
+  if (records_->version_major() != bs::kVersionMajorGeometry)
+    return error = where + "predicted keyframe: needs a version 2 stream", false;
+  if (ref >= header().node_count) return error = where + ref_name + " does not exist", false;
+  if (ref == id) return error = where + "predicted keyframe: a node cannot reference itself", false;
+  const bs::ChunkRef* ref_chunk = records_->node(ref);
+  if (!ref_chunk || ref_chunk->offset >= chunk->offset)
+    return error = where + ref_name + " does not precede it", false;
+  const bs::ChunkRef* ref_geometry = records_->geometry(ref);
+  if (!ref_geometry || ref_geometry->offset >= chunk->offset)
+    return error = where + ref_name + " has no earlier geometry (GEOM)", false;
+  return true;
+}
+
+StreamDecoder::NodeRef StreamDecoder::node_image(std::uint32_t id, std::string& error) {
+  if (NodeRef pic = cached_node(id)) return pic;
+  // A predicted keyframe needs its reference, which may be predicted too:
+  // follow the references down to an intra or a cached keyframe (checking
+  // each node as spec.md 5.6.3 does before it recurses), then decode up.
+  std::vector<ChainLink> chain(1);
+  if (!parse_link(id, chain[0], error)) return nullptr;
+  NodeRef base;
+  while (chain.back().node.keyframe_codec == bs::kKeyframePredicted) {
+    const std::uint32_t ref = chain.back().predicted.ref_node_id;
+    if ((base = cached_node(ref))) break;
+    if (chain.size() > std::size_t(bs::kMaxPredictionDepth))
+      return error = bs::describe(*chain.back().chunk, chain.back().id) +
+                     ": predicted keyframe: more than 64 predicted keyframes in a chain",
+             nullptr;
+    chain.emplace_back();
+    if (!parse_link(ref, chain.back(), error)) return nullptr;
+  }
+  // The chain's predicted keyframes, the cached base's included, are at
+  // most kMaxPredictionDepth: caching never changes a result.
+  const std::size_t predicted_above_base =
+      std::size_t(std::count_if(chain.begin(), chain.end(), [](const ChainLink& l) {
+        return l.node.keyframe_codec == bs::kKeyframePredicted;
+      }));
+  if (base && predicted_above_base + std::size_t(base->depth) > std::size_t(bs::kMaxPredictionDepth))
+    return error = bs::describe(*chain.back().chunk, chain.back().id) +
+                   ": predicted keyframe: more than 64 predicted keyframes in a chain",
+           nullptr;
+  // Decoded bottom-up; the reference of each is the one below it, or base.
+  std::vector<std::shared_ptr<NodePicture>> decoded(chain.size());
+  for (std::size_t k = chain.size(); k-- > 0;) {
+    const ChainLink& link = chain[k];
+    decoded[k] = std::make_shared<NodePicture>();
+    NodePicture& pic = *decoded[k];
+    const std::string where = bs::describe(*link.chunk, link.id) + ": ";
+    std::string why;
+    if (link.node.keyframe_codec == bs::kKeyframePredicted) {
+      const NodePicture& ref = k + 1 < chain.size() ? *decoded[k + 1] : *base;
+      const bs::NodeGeometry* g =
+          geometry(link.predicted.ref_node_id, bs::describe(*link.chunk, link.id), error);
+      if (!g) return nullptr;
+      core::predict_keyframe(ref.image, *g, link.predicted.ref_params, scratch_, prediction_, threads);
+      if (!core::add_keyframe_residual(prediction_, link.predicted.residual_codec, link.predicted.residual,
+                                       link.predicted.residual_size, pic.image, why, threads))
+        return error = where + why, nullptr;
+      pic.depth = ref.depth + 1;
+    } else if (!core::decode_keyframe(link.node.keyframe_codec, link.node.payload.data(),
+                                      link.node.payload.size(), int(header().width), int(header().height),
+                                      pic.image, why, threads)) {
+      return error = where + why, nullptr;
+    }
+    if (header().alpha && !bs::decode_alpha_mask(link.node.alpha.data(), link.node.alpha.size(),
+                                                 int(header().width), int(header().height), pic.alpha, why))
+      return error = where + why, nullptr;
+  }
+  // Kept bottom-up, so the requested node and its nearest references stay.
+  // Callers hold their own references: eviction never frees what they use.
+  for (std::size_t k = chain.size(); k-- > 0;) {
+    if (nodes_.size() >= kNodeCache) nodes_.pop_front();
+    nodes_.emplace_back(chain[k].id, decoded[k]);
+  }
+  return decoded[0];
 }
 
 void StreamDecoder::clear_transparent(RgbImage& out) const {
@@ -89,7 +165,8 @@ bool StreamDecoder::gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& f,
   // geometry is parsed once and kept (geometries_).
   for (int s = 0; s < f.source_count; ++s) {
     // Copied before the next look-up, which may evict it.
-    const bs::NodeGeometry* g = geometry(f.node_ids[std::size_t(s)], face_chunk, f.face_id, error);
+    const bs::NodeGeometry* g =
+        geometry(f.node_ids[std::size_t(s)], bs::describe(face_chunk, f.face_id), error);
     if (!g) return false;
     const std::size_t at = f.blocks.size();
     f.blocks.insert(f.blocks.end(), g->blocks.begin(), g->blocks.end());
@@ -117,17 +194,13 @@ bool StreamDecoder::synthesize_view(std::uint32_t face_id, std::uint32_t t, RgbI
     return error = bs::describe(*records_->face(face_id), face_id) + ": t2 must be 0 for a two-source face",
            false;
   const RgbImage* sources[3] = {nullptr, nullptr, nullptr};
-  const NodePicture* first = nullptr;
+  NodeRef held[3];
   for (int s = 0; s < f->source_count; ++s) {
-    // Decoding a node may evict another from the cache, so fetch them all
-    // first and look them up again once all are in.
-    if (!node_image(f->node_ids[std::size_t(s)], error)) return false;
+    held[s] = node_image(f->node_ids[std::size_t(s)], error);
+    if (!held[s]) return false;
+    sources[s] = &held[s]->image;
   }
-  for (int s = 0; s < f->source_count; ++s) {
-    const NodePicture* pic = node_image(f->node_ids[std::size_t(s)], error);
-    sources[s] = &pic->image;
-    if (s == 0) first = pic;
-  }
+  const NodeRef& first = held[0];
   core::SynthesisOptions options;
   options.resampling = f->resampling == 1 ? core::Resampling::bilinear : core::Resampling::nearest;
   options.threads = threads;
@@ -176,7 +249,7 @@ bool StreamDecoder::synthesize_camera(const ViewCamera& camera,
   const std::uint32_t weight[3] = {bs::kTOne - where.t - where.t2, where.t, where.t2};
   for (int s = 0; s < f.source_count; ++s)
     if (weight[s] == bs::kTOne && same_camera(camera, f.nodes[std::size_t(s)])) {
-      const NodePicture* pic = node_image(f.node_ids[std::size_t(s)], error);
+      const NodeRef pic = node_image(f.node_ids[std::size_t(s)], error);
       if (!pic) return false;
       out = pic->image;
       alpha_ = pic->alpha;
@@ -195,7 +268,7 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
   if (!record) return error = "frame " + std::to_string(index) + " has not arrived", false;
   const bs::FrameRecord& fr = *record;
   if (fr.type == bs::FrameType::node) {
-    const NodePicture* pic = node_image(fr.ref_id, error);
+    const NodeRef pic = node_image(fr.ref_id, error);
     if (!pic) return false;
     out = pic->image;
     alpha_ = pic->alpha;

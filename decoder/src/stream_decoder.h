@@ -7,12 +7,14 @@
 
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "camera_view.h"
 #include "mm/bitstream/node_geometry.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/common/image.h"
 #include "mm/core/synthesize.h"
@@ -52,23 +54,36 @@ class StreamDecoder {
   struct NodePicture {
     RgbImage image;
     std::vector<std::uint8_t> alpha;  // streams with alpha only
+    int depth = 0;                    // predicted keyframes in its chain (spec.md 5.6.3)
   };
-  const NodePicture* node_image(std::uint32_t id, std::string& error);
+  // A node about to be decoded, and for a predicted keyframe its reference.
+  struct ChainLink {
+    std::uint32_t id = 0;
+    const bs::ChunkRef* chunk = nullptr;
+    bs::Node node;
+    bs::PredictedKeyframe predicted;  // points into node.payload
+  };
+  using NodeRef = std::shared_ptr<const NodePicture>;
+  NodeRef node_image(std::uint32_t id, std::string& error);
+  NodeRef cached_node(std::uint32_t id) const;
+  // Parses node `id` and, when it is predicted, checks its reference
+  // against the stream (spec.md 5.6.3).
+  bool parse_link(std::uint32_t id, ChainLink& link, std::string& error) const;
   // Streams with alpha: RGB 0 wherever alpha is 0.
   void clear_transparent(RgbImage& out) const;
   const bs::Face* face(std::uint32_t id, std::string& error);
   bool gather_geometry(const bs::ChunkRef& face_chunk, bs::Face& face, std::string& error);
   // Node `node`'s parsed geometry (GEOM), from the cache or read into it;
-  // errors name the face that wants it.
-  const bs::NodeGeometry* geometry(std::uint32_t node, const bs::ChunkRef& face_chunk, std::uint32_t face_id,
-                                   std::string& error);
+  // errors start with `who`, the chunk that wants it.
+  const bs::NodeGeometry* geometry(std::uint32_t node, const std::string& who, std::string& error);
 
   const bs::StreamScanner* records_;
-  std::deque<std::pair<std::uint32_t, NodePicture>> nodes_;  // most recent last
+  std::deque<std::pair<std::uint32_t, NodeRef>> nodes_;  // most recent last
   std::deque<std::pair<std::uint32_t, bs::Face>> faces_;
   std::deque<std::pair<std::uint32_t, bs::NodeGeometry>> geometries_;  // by node, most recent last
   core::SynthesisScratch scratch_;
-  RgbImage mosaic_;  // a hole patch's decoded tiles
+  RgbImage mosaic_;      // a hole patch's decoded tiles
+  RgbImage prediction_;  // a predicted keyframe's prediction
   std::vector<std::uint8_t> alpha_;
 };
 

@@ -6,8 +6,10 @@
 #include <stdexcept>
 
 #include "hole_patch_encoder.h"
+#include "keyframe_chain.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/alpha_mask.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/synthesize.h"
@@ -54,25 +56,61 @@ void extend_object_colour(RgbImage& color, const std::vector<std::uint8_t>& mask
   }
 }
 
+// The keyframe exchange rate between squared error and bits, measured on
+// the first keyframe when the sequence has not measured it already.
+double keyframe_lambda(const FrameSource& source, const KeyframeSettings& settings, double measured) {
+  if (measured > 0 || settings.lossless) return measured;
+  RgbImage first;
+  DepthImage depth;
+  source.load(0, first, depth);
+  return measure_hole_patch_price(first, settings, 1.0).lambda;
+}
+
 // Every keyframe of the plan, coded with `settings` (with `alpha`, each with
-// its alpha mask).
-std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const std::vector<std::size_t>& keys,
-                                            const KeyframeSettings& settings, bool alpha,
+// its alpha mask): intra, or predicted from the one before through its
+// geometry (spec.md 5.6.3) where that costs less, with an intra keyframe at
+// least every `intra_every` (bounding what a seek decodes).
+std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const KeyframePlan& plan,
+                                            const std::vector<bs::NodeGeometry>& geometry,
+                                            const KeyframeSettings& settings,
+                                            const SequenceSettings& sequence, double lambda,
+                                            SequenceStats& stats,
                                             const std::function<void(std::size_t)>& done = {}) {
+  const std::vector<std::size_t>& keys = plan.keys;
   std::vector<EncodedKeyframe> coded;
   coded.reserve(keys.size());
+  stats.predicted_keyframes = 0;
+  stats.bytes_intra_equivalent = 0;
+  RgbImage previous;  // keyframe k - 1 as decoded
+  int depth = 0;      // predicted keyframes since the last intra one
+  core::SynthesisScratch scratch;
   for (std::size_t k = 0; k < keys.size(); ++k) {
     RgbImage color;
-    DepthImage depth;
-    source.load(keys[k], color, depth);
+    DepthImage depth_image;
+    source.load(keys[k], color, depth_image);
     std::vector<std::uint8_t> mask;
-    if (alpha) {
-      mask.resize(depth.values.size());
-      for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = !is_transparent(depth.values[i]);
+    if (sequence.alpha) {
+      mask.resize(depth_image.values.size());
+      for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = !is_transparent(depth_image.values[i]);
       extend_object_colour(color, mask);
     }
-    coded.push_back(encode_keyframe(color, settings));
-    if (alpha) coded.back().alpha = bs::encode_alpha_mask(mask, color.width, color.height);
+    KeyframeCandidate candidate;
+    candidate.truth = &color;
+    // The params of a planar arc's endpoint take node k - 1 to node k's camera.
+    if (k > 0 && k - 1 < geometry.size() && depth + 1 < sequence.intra_every &&
+        plan.arcs[k - 1].face.motion_model == bs::kMotionModelPlanar) {
+      candidate.reference = &previous;
+      candidate.reference_node = std::uint32_t(k - 1);
+      candidate.reference_geometry = &geometry[k - 1];
+      candidate.reference_params = plan.arcs[k - 1].face.endpoints[0][1];
+    }
+    KeyframeChoice choice = choose_keyframe_coding(candidate, settings, lambda, scratch);
+    depth = choice.predicted ? depth + 1 : 0;
+    stats.predicted_keyframes += choice.predicted;
+    stats.bytes_intra_equivalent += choice.intra_bytes;
+    coded.push_back(std::move(choice.coded));
+    previous = std::move(choice.decoded);
+    if (sequence.alpha) coded.back().alpha = bs::encode_alpha_mask(mask, color.width, color.height);
     if (done) done(k);
   }
   return coded;
@@ -106,7 +144,9 @@ void write_node(bs::StreamWriter& writer, const FrameSource& source, std::size_t
   node.keyframe_codec = coded.codec;
   node.payload = coded.payload;
   node.alpha = coded.alpha;
-  stats.bytes_keyframes += bytes_written(writer, [&] { writer.node(node); });
+  const std::size_t node_bytes = bytes_written(writer, [&] { writer.node(node); });
+  stats.bytes_keyframes += node_bytes;
+  if (coded.codec == bs::kKeyframePredicted) stats.bytes_predicted_keyframes += node_bytes;
   stats.bytes_other +=
       bytes_written(writer, [&] { writer.frame(bs::node_frame(std::uint32_t(frame), std::uint32_t(k))); });
   // After the keyframe's own frame record, so a player shows the keyframe
@@ -180,6 +220,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   header.alpha = settings.alpha;
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
+  stats.bytes_predicted_keyframes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
   stats.planar_faces = stats.geometry_blocks = 0;
   stats.priority_violations = 0;
@@ -218,7 +259,8 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
   std::vector<EncodedKeyframe> best, last;
   while (lo <= hi) {
     ks.quality = (lo + hi + 1) / 2;
-    last = code_keyframes(source, plan.keys, ks, settings.alpha);
+    // The exchange rate of the quality tried, for its prediction choices.
+    last = code_keyframes(source, plan, geometry, ks, settings, keyframe_lambda(source, ks, 0), stats);
     if (progress)
       progress(std::min(source.frame_count, source.frame_count * (8 + ++step) / 16), source.frame_count);
     if (fixed + payload_bytes(last) <= settings.target_bytes) {
@@ -238,26 +280,21 @@ std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
 // synthesis from the decoded keyframes.
 FramePatches plan_patches(const FrameSource& source, const SequenceSettings& settings,
                           const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                          const HolePatchPrice& price, SequenceStats& stats,
-                          const std::function<void(std::size_t)>& done) {
+                          const std::vector<bs::NodeGeometry>& geometry, const HolePatchPrice& price,
+                          SequenceStats& stats, const std::function<void(std::size_t)>& done) {
   FramePatches patches(source.frame_count);
   if (plan.arcs.empty()) return patches;
   RgbImage truth;
   DepthImage depth;
-  std::vector<RgbImage> decoded(2);
   core::SynthesisScratch scratch;
   core::SynthesisOptions options;
   options.resampling = settings.bilinear ? core::Resampling::bilinear : core::Resampling::nearest;
   RgbImage out;
   std::vector<std::uint8_t> holes(std::size_t(source.width) * std::size_t(source.height));
+  DecodedKeyframes keyframes(coded, geometry, source.width, source.height);
+  std::vector<RgbImage> decoded(2);
   for (std::size_t k = 0; k + 1 < plan.keys.size(); ++k) {
-    for (std::size_t s = 0; s < 2; ++s) {
-      std::string error;
-      const EncodedKeyframe& c = coded[k + s];
-      if (!core::decode_keyframe(c.codec, c.payload.data(), c.payload.size(), source.width, source.height,
-                                 decoded[s], error))
-        throw std::runtime_error("keyframe " + std::to_string(k + s) + " does not decode: " + error);
-    }
+    for (std::size_t s = 0; s < 2; ++s) decoded[s] = keyframes.get(k + s);
     const RgbImage* sources[2] = {&decoded[0], &decoded[1]};
     const ArcEncoding& arc = plan.arcs[k];
     for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
@@ -359,11 +396,12 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   if (settings.target_bytes > 0)
     coded = code_keyframes_for_size(source, settings, plan, geometry, stats, progress);
   else
-    coded = code_keyframes(source, plan.keys, settings.keyframe, settings.alpha,
+    coded = code_keyframes(source, plan, geometry, settings.keyframe, settings,
+                           keyframe_lambda(source, settings.keyframe, stats.rd_lambda), stats,
                            [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); });
   FramePatches patches;
   if (patches_wanted)
-    patches = plan_patches(source, settings, plan, coded, price, stats,
+    patches = plan_patches(source, settings, plan, coded, geometry, price, stats,
                            [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
   std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, geometry, stats, patches);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -70,6 +70,12 @@ struct SequenceSettings {
   bool alpha = false;
   std::uint32_t fps_num = 30, fps_den = 1;
   int zstd_level = 19;  // block lists
+  // Predicted keyframes (bitstream 2.2, with planar_geometry): a keyframe may
+  // be coded as a residual against the previous one drawn to its camera,
+  // where that costs less at the keyframe codec's rate-distortion slope.
+  // Every intra_every-th keyframe at least is intra, so a seek decodes at
+  // most intra_every keyframes per source node; 1 (or 0): all intra.
+  int intra_every = 8;
 };
 
 // What the encoder needs of the input, frame by frame.
@@ -88,6 +94,10 @@ struct FrameSource {
 struct SequenceStats {
   std::size_t frames = 0, keyframes = 0, faces = 0;
   std::size_t bytes_total = 0, bytes_keyframes = 0, bytes_maps = 0, bytes_holes = 0, bytes_other = 0;
+  // Of bytes_keyframes: the NODE chunks of predicted keyframes; and what
+  // every keyframe would have cost intra (payloads), for comparison.
+  std::size_t bytes_predicted_keyframes = 0, bytes_intra_equivalent = 0;
+  std::size_t predicted_keyframes = 0;
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t planar_faces = 0, geometry_blocks = 0;
   std::size_t priority_violations = 0;
