@@ -277,3 +277,26 @@ TEST(PsnrAccumulator, FramesAreWeightedByPixelCountAndEmptyIsNaN) {
 }
 
 }  // namespace
+
+TEST(QualitySteadiness, AKeyframeAboveItsInBetweensIsTheSwing) {
+  // Keyframes at 40 dB every 4 frames, in-betweens at 30.
+  std::vector<double> psnr;
+  for (int f = 0; f < 9; ++f) psnr.push_back(f % 4 == 0 ? 40.0 : 30.0);
+  const mm::analysis::QualitySteadiness q = mm::analysis::quality_steadiness(psnr);
+  EXPECT_NEAR(q.mean, (3 * 40.0 + 6 * 30.0) / 9, 1e-9);
+  EXPECT_NEAR(q.worst_below, q.mean - 30.0, 1e-9);
+  EXPECT_NEAR(q.largest_from, 40.0 - q.mean, 1e-9);
+  EXPECT_NEAR(q.swing, 10.0, 1e-9);  // frame 0 against frame 1 alone, frame 4 against 3 and 5
+  EXPECT_EQ(q.swing_frame, 0u);
+}
+
+TEST(QualitySteadiness, ExactFramesAreLeftOutAndASteadySequenceHasNoSwing) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const mm::analysis::QualitySteadiness q = mm::analysis::quality_steadiness({inf, 35.0, 35.0, inf, 35.0});
+  EXPECT_DOUBLE_EQ(q.mean, 35.0);
+  EXPECT_DOUBLE_EQ(q.swing, 0.0);
+  EXPECT_DOUBLE_EQ(q.largest_from, 0.0);
+  const mm::analysis::QualitySteadiness ramp = mm::analysis::quality_steadiness({30.0, 31.0, 36.0, 33.0});
+  EXPECT_NEAR(ramp.swing, 4.0, 1e-9);  // 36 against (31 + 33) / 2
+  EXPECT_EQ(ramp.swing_frame, 2u);
+}

@@ -451,12 +451,29 @@ int report_psnr(const MmdecOptions& o, const Outputs& out) {
                "mmdec: PSNR %.2f dB over %zu frames (keyframes %.2f dB x %zu, in-betweens %.2f dB x %zu)\n",
                db(out.psnr_all), out.psnr_all.frames(), db(out.psnr_keys), out.psnr_keys.frames(),
                db(out.psnr_between), out.psnr_between.frames());
+  std::vector<std::pair<std::uint32_t, double>> by_frame;
+  for (const nlohmann::json& f : out.per_frame)
+    by_frame.emplace_back(f["frame"].get<std::uint32_t>(), f["psnr"].get<double>());
+  std::sort(by_frame.begin(), by_frame.end());
+  std::vector<double> psnr;
+  for (const auto& [frame, db_value] : by_frame) psnr.push_back(db_value);
+  const mm::analysis::QualitySteadiness steady = mm::analysis::quality_steadiness(psnr);
+  const std::uint32_t swing_frame = by_frame.empty() ? 0 : by_frame[steady.swing_frame].first;
+  std::fprintf(out.report,
+               "mmdec: steadiness: frames within %.2f dB of their mean %.2f dB (worst %.2f dB below); "
+               "largest swing %.2f dB, frame %u against its neighbours\n",
+               steady.largest_from, steady.mean, steady.worst_below, steady.swing, swing_frame);
   if (o.json_path.empty()) return 0;
   const nlohmann::json doc = {{"stream", o.input},
                               {"psnr", db(out.psnr_all)},
                               {"psnr_keyframes", db(out.psnr_keys)},
                               {"psnr_inbetweens", db(out.psnr_between)},
                               {"mean_frame_psnr", out.psnr_all.mean_of_frame_psnr()},
+                              {"steadiness",
+                               {{"largest_from_mean_db", steady.largest_from},
+                                {"worst_below_mean_db", steady.worst_below},
+                                {"swing_db", steady.swing},
+                                {"swing_frame", swing_frame}}},
                               {"frames", out.per_frame}};
   try {
     mm::io::write_text_file(o.json_path, doc.dump(2) + "\n");

@@ -149,4 +149,28 @@ double PsnrAccumulator::mean_of_frame_psnr() const {
   return frames_ == 0 ? kNaN : frame_psnr_sum_ / double(frames_);
 }
 
+QualitySteadiness quality_steadiness(const std::vector<double>& frame_psnr) {
+  std::vector<std::size_t> finite;  // indices of the frames that count
+  for (std::size_t i = 0; i < frame_psnr.size(); ++i)
+    if (std::isfinite(frame_psnr[i])) finite.push_back(i);
+  QualitySteadiness q;
+  if (finite.empty()) return q;
+  for (std::size_t i : finite) q.mean += frame_psnr[i];
+  q.mean /= double(finite.size());
+  for (std::size_t k = 0; k < finite.size(); ++k) {
+    const double p = frame_psnr[finite[k]];
+    q.worst_below = std::max(q.worst_below, q.mean - p);
+    q.largest_from = std::max(q.largest_from, std::abs(p - q.mean));
+    if (finite.size() < 2) continue;
+    const double before = k > 0 ? frame_psnr[finite[k - 1]] : frame_psnr[finite[k + 1]];
+    const double after = k + 1 < finite.size() ? frame_psnr[finite[k + 1]] : before;
+    const double swing = std::abs(p - (before + after) / 2);
+    if (swing > q.swing) {
+      q.swing = swing;
+      q.swing_frame = finite[k];
+    }
+  }
+  return q;
+}
+
 }  // namespace mm::analysis

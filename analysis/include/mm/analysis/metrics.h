@@ -56,4 +56,19 @@ struct PsnrAccumulator {
   double frame_psnr_sum_ = 0;
 };
 
+// How even a sequence's quality is over time, from its frames' PSNR in frame
+// order (finite values; an exact frame's +infinity is left out). A keyframe
+// at 41 dB between in-betweens at 27 dB pulses on screen even when the mean
+// is fine.
+struct QualitySteadiness {
+  double mean = 0;          // mean of the frames' PSNR
+  double worst_below = 0;   // the largest amount a frame falls below `mean`, dB
+  double largest_from = 0;  // the largest |PSNR - mean|, dB
+  // The largest |PSNR of a frame - mean of its two neighbours' PSNR| (first
+  // and last frames against their one neighbour), dB, and that frame.
+  double swing = 0;
+  std::size_t swing_frame = 0;
+};
+QualitySteadiness quality_steadiness(const std::vector<double>& frame_psnr);
+
 }  // namespace mm::analysis
