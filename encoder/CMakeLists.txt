@@ -7,6 +7,7 @@ add_library(mm_encoder STATIC
   src/arc_motion.cpp
   src/correspondence.cpp
   src/face_encoder.cpp
+  src/frame_residual_encoder.cpp
   src/hole_patch_encoder.cpp
   src/keyframe_chain.cpp
   src/keyframe_encoder.cpp

@@ -141,7 +141,10 @@ TEST(HolePatch, MalformedPatchesAreRefusedByName) {
   EXPECT_NE(error.find("tile_log2 7"), std::string::npos) << error;
   EXPECT_TRUE(decode(with_patch({0, 1}), 1, &error).empty()) << "two tiles need a 16x8 mosaic, not 8x8";
   EXPECT_NE(error.find("hole patch of frame 1"), std::string::npos) << error;
-  EXPECT_NE(open_error(with_patch({0}, 3, 2)).find("hole_patch_count must be 0 or 1"), std::string::npos);
+  EXPECT_NE(open_error(with_patch({0}, 3, 4)).find("hole_patch_count must be at most 3"), std::string::npos);
+  // Bit 1 claims a frame residual (RESD), which this stream does not have.
+  EXPECT_NE(open_error(with_patch({0}, 3, 3)).find("hole_patch_count has bit 1 set but no RESD precedes it"),
+            std::string::npos);
   EXPECT_NE(open_error(with_patch({0}, 3, 0)).find("a PTCH precedes it but hole_patch_count is 0"),
             std::string::npos);
   // A record that claims a patch that never came, and one that came late.
@@ -204,6 +207,9 @@ Encoded encode(const mm::testing::MuseumSequence& seq, bool patches, double lamb
   s.keyframe.quality = 70;
   s.hole_patches = patches;
   s.patch_lambda = lambda;
+  // The patches alone: no frame residual over them, no predicted keyframes.
+  s.frame_residuals = false;
+  s.intra_every = 1;
   Encoded e;
   e.bytes = mm::enc::encode_sequence(seq.source(), s, e.stats);
   return e;

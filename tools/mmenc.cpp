@@ -38,6 +38,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
             {"predicted_keyframes", s.bytes_predicted_keyframes},
             {"maps", s.bytes_maps},
             {"hole_pixels", s.bytes_holes},
+            {"residuals", s.bytes_residuals},
             {"other", s.bytes_other}}},
           {"bytes_per_frame", s.frames ? double(s.bytes_total) / double(s.frames) : 0.0},
           {"bits_per_pixel", s.frames ? 8.0 * double(s.bytes_total) / (double(s.frames) * pixels) : 0.0},
@@ -50,6 +51,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"priority_violations", s.priority_violations},
           {"keyframe_quality", s.keyframe_quality},
           {"patched_frames", s.patched_frames},
+          {"residual_frames", s.residual_frames},
           {"patch_tiles", s.patch_tiles},
           {"patch_candidates", s.patch_candidates},
           {"rd_lambda", s.rd_lambda},
@@ -129,14 +131,14 @@ void report_sequence(const MmencOptions& o, const mm::enc::SequenceStats& stats)
     std::fprintf(stderr,
                  "mmenc: %zu frames (%zu keyframes, %zu predicted) -> %s: %zu bytes (keyframes %zu, of them "
                  "predicted %zu; "
-                 "maps %zu, sent pixels %zu in "
+                 "maps %zu, residuals %zu in %zu frames, sent pixels %zu in "
                  "%zu "
                  "tiles of %zu frames, other %zu), "
                  "%.0f bytes/frame, %.1f kbit/s, %zu blocks (%.1f px/block, %.2f map bytes/block), %.2f s\n",
                  stats.frames, stats.keyframes, stats.predicted_keyframes, o.output.c_str(),
                  stats.bytes_total, stats.bytes_keyframes, stats.bytes_predicted_keyframes, stats.bytes_maps,
-                 stats.bytes_holes, stats.patch_tiles, stats.patched_frames, stats.bytes_other,
-                 double(stats.bytes_total) / double(stats.frames),
+                 stats.bytes_residuals, stats.residual_frames, stats.bytes_holes, stats.patch_tiles,
+                 stats.patched_frames, stats.bytes_other, double(stats.bytes_total) / double(stats.frames),
                  kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
                  stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
                  stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);

@@ -13,9 +13,9 @@ struct Raw {
   std::string fps_text = "30", keyint_text = "auto", motion = "planar", quadtree = "threshold";
   int quality = 80, speed = 6, max_block = 32, geometry_block = 128, max_keyint = 64, intra_every = 8;
   double psnr_target = 35.0, psnr_drop = 4.0, threshold = 1.0, quadratic_tolerance = 0.25;
-  double patch_lambda = 1.0, map_lambda = 1.0;
+  double patch_lambda = 1.0, map_lambda = 1.0, residual_lambda = 1.0;
   bool lossless = false, nearest = false, no_quadratic = false, patches = false, patch_any_tile = false;
-  bool alpha = false;
+  bool alpha = false, residuals = true;
 };
 
 // The options are added in the order --help lists them.
@@ -93,6 +93,15 @@ void add_motion_and_patch_options(CLI::App& app, Raw& r) {
   app.add_option(
          "--patch-lambda", r.patch_lambda,
          "Price of sent pixels relative to the keyframe codec's rate-distortion slope (higher: fewer)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_flag("--residuals,!--no-residuals", r.residuals,
+               "With --motion planar and lossy keyframes: code each in-between's error against its "
+               "synthesis with the keyframe codec where it saves more squared error than it costs "
+               "(frame residuals, bitstream 2.2; on by default)");
+  app.add_option("--residual-lambda", r.residual_lambda,
+                 "Price of frame residuals relative to the keyframe codec's rate-distortion slope (higher: "
+                 "fewer and coarser)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--patch-any-tile", r.patch_any_tile,
@@ -189,6 +198,8 @@ void fill_settings(const Raw& r, mm::enc::SequenceSettings& settings) {
   settings.keyframe.quality = r.quality;
   settings.keyframe.speed = r.speed;
   settings.intra_every = r.intra_every;
+  settings.frame_residuals = r.residuals && settings.planar_geometry;
+  settings.residual_lambda = r.residual_lambda;
   settings.bilinear = !r.nearest;
   settings.hole_patches = r.patches;
   settings.rd_quadtree = r.quadtree == "rd";

@@ -118,6 +118,13 @@ void append_segment(std::span<const std::uint8_t> segment, const StreamMap& map,
       put_u32(p, 0, frame);
       writer.record(type, frame, p);
       writer.raise_version_minor(data[9]);
+    } else if (std::memcmp(type, "RESD", 4) == 0) {
+      std::vector<std::uint8_t> p(payload, payload + size);
+      const std::uint32_t frame = get_u32(p.data()) + base.frame;
+      put_u32(p, 0, frame);
+      writer.record(type, frame, p);
+      writer.raise_version_major(kVersionMajorGeometry);
+      writer.raise_version_minor_geometry(kVersionMinorPredictedKeyframes);
     } else if (std::memcmp(type, "FRAM", 4) == 0) {
       FrameRecord f = map.frames[get_u32(payload)];
       f.frame_index += base.frame;

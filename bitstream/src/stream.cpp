@@ -223,6 +223,20 @@ void StreamWriter::patch(const HolePatch& p) {
   raise_version_minor(kVersionMinorPatches);  // the lowest version with the feature (spec.md 10)
 }
 
+void StreamWriter::residual(const FrameResidual& r) {
+  ByteWriter w;
+  w.u32(r.frame_index);
+  w.u32(r.x);
+  w.u32(r.y);
+  w.u32(r.width);
+  w.u32(r.height);
+  w.u8(r.residual_codec);
+  w.bytes(r.payload);
+  chunk("RESD", r.frame_index, w.data());
+  raise_version_major(kVersionMajorGeometry);
+  raise_version_minor_geometry(kVersionMinorPredictedKeyframes);
+}
+
 std::vector<std::uint8_t> StreamWriter::finish() {
   ByteWriter idx;
   idx.u32(std::uint32_t(index_.size()));
@@ -273,7 +287,7 @@ bool StreamScanner::chunk_header(const std::uint8_t* data, std::uint64_t offset,
 }
 
 bool StreamScanner::keeps_payload(const std::array<char, 4>& type) {
-  for (const char* t : {"NODE", "FACE", "GEOM", "PTCH", "INDX"})
+  for (const char* t : {"NODE", "FACE", "GEOM", "PTCH", "RESD", "INDX"})
     if (std::memcmp(type.data(), t, 4) == 0) return true;
   return false;
 }
@@ -332,11 +346,18 @@ bool StreamScanner::add_frame(const ChunkRef& c, const std::string& where, std::
   if (frames_.contains(f.frame_index)) return error = fw + ": frame appears twice", false;
   if (type > 1) return error = fw + ": unknown frame_type " + std::to_string(type), false;
   f.type = FrameType(type);
-  if (holes > 1) return error = fw + ": hole_patch_count must be 0 or 1", false;
-  const bool has_patch = patches_.contains(f.frame_index);
-  if (holes == 1 && !has_patch) return error = fw + ": hole_patch_count is 1 but no PTCH precedes it", false;
-  if (holes == 0 && has_patch) return error = fw + ": a PTCH precedes it but hole_patch_count is 0", false;
-  if (holes == 1 && f.type != FrameType::face) return error = fw + ": a node frame has no hole patch", false;
+  if (holes > (kFramePatched | kFrameResidual))
+    return error = fw + ": hole_patch_count must be at most 3", false;
+  const bool patched = holes & kFramePatched, has_patch = patches_.contains(f.frame_index);
+  if (patched && !has_patch) return error = fw + ": hole_patch_count is 1 but no PTCH precedes it", false;
+  if (!patched && has_patch) return error = fw + ": a PTCH precedes it but hole_patch_count is 0", false;
+  const bool corrected = holes & kFrameResidual, has_residual = residuals_.contains(f.frame_index);
+  if (corrected && !has_residual)
+    return error = fw + ": hole_patch_count has bit 1 set but no RESD precedes it", false;
+  if (!corrected && has_residual)
+    return error = fw + ": a RESD precedes it but bit 1 of hole_patch_count is 0", false;
+  if (patched && f.type != FrameType::face) return error = fw + ": a node frame has no hole patch", false;
+  if (corrected && f.type != FrameType::face) return error = fw + ": a node frame has no residual", false;
   f.hole_patch_count = holes;
   if (f.type == FrameType::node) {
     if (f.ref_id >= header_.node_count || !nodes_.contains(f.ref_id))
@@ -420,6 +441,18 @@ bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, st
     if (patches_.contains(frame))
       return error = where + ": frame " + std::to_string(frame) + " has two", false;
     patches_.emplace(frame, c);
+  } else if (type_is(c, "RESD")) {
+    if (version_major_ < kVersionMajorGeometry)
+      return error = where + ": a frame residual needs a version 2 stream", false;
+    const std::uint32_t frame = pr.u32();
+    if (!pr.ok() || frame >= header_.frame_count)
+      return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
+             false;
+    if (frames_.contains(frame))
+      return error = where + ": comes after the record of frame " + std::to_string(frame), false;
+    if (residuals_.contains(frame))
+      return error = where + ": frame " + std::to_string(frame) + " has two", false;
+    residuals_.emplace(frame, c);
   } else if (type_is(c, "FRAM")) {
     if (!add_frame(c, where, error)) return false;
   } else if (type_is(c, "INDX")) {
@@ -491,6 +524,7 @@ void StreamScanner::resume() {
   faces_.clear();
   geometries_.clear();
   patches_.clear();
+  residuals_.clear();
   frames_.clear();
   face_params_.clear();
   records_.clear();
@@ -509,6 +543,8 @@ void StreamScanner::take(StreamMap& map) {
   for (auto& [index, f] : frames_) map.frames[index] = std::move(f);
   if (!patches_.empty()) map.patches.resize(header_.frame_count);
   for (const auto& [frame, c] : patches_) map.patches[frame] = c;
+  if (!residuals_.empty()) map.residuals.resize(header_.frame_count);
+  for (const auto& [frame, c] : residuals_) map.residuals[frame] = c;
   map.chunk_count = chunk_count_;
 }
 
@@ -567,6 +603,27 @@ bool read_node(const ChunkRef& c, Node& n, std::string& error, bool alpha) {
     const std::uint8_t* a = r.take(alpha_size);
     n.alpha.assign(a, a + alpha_size);
   }
+  return true;
+}
+
+bool read_frame_residual(const ChunkRef& c, const SequenceHeader& header, FrameResidual& r,
+                         std::string& error) {
+  ByteReader br(c.payload, c.size);
+  r.frame_index = br.u32();
+  const std::string where = describe(c, r.frame_index);
+  r.x = br.u32();
+  r.y = br.u32();
+  r.width = br.u32();
+  r.height = br.u32();
+  r.residual_codec = std::uint8_t(br.u8());
+  if (!br.ok()) return error = where + ": residual header is truncated", false;
+  if (r.width < 1 || r.height < 1 || std::uint64_t(r.x) + r.width > header.width ||
+      std::uint64_t(r.y) + r.height > header.height)
+    return error = where + ": region is outside the frame", false;
+  if (r.residual_codec > 1)
+    return error = where + ": unknown residual codec " + std::to_string(r.residual_codec), false;
+  const std::uint8_t* p = br.take(br.remaining());
+  r.payload.assign(p, p + (c.size - kResidualHeaderSize));
   return true;
 }
 

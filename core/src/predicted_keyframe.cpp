@@ -40,6 +40,29 @@ RgbImage keyframe_residual(const RgbImage& truth, const RgbImage& prediction, st
   return r;
 }
 
+namespace {
+
+inline std::uint8_t add_sample(std::uint8_t p, std::uint8_t d, std::uint8_t residual_codec) {
+  return residual_codec == kKeyframeLossless ? std::uint8_t(p + d)
+                                             : std::uint8_t(std::clamp(int(p) + int(d) - 128, 0, 255));
+}
+
+}  // namespace
+
+bool add_frame_residual(const bs::FrameResidual& r, RgbImage& frame, std::string& error, int threads) {
+  RgbImage residual;
+  std::string why;
+  if (!decode_keyframe(r.residual_codec, r.payload.data(), r.payload.size(), int(r.width), int(r.height),
+                       residual, why, threads))
+    return error = "residual: " + why, false;
+  for (std::uint32_t j = 0; j < r.height; ++j) {
+    std::uint8_t* out = frame.at(int(r.x), int(r.y + j));
+    const std::uint8_t* d = residual.at(0, int(j));
+    for (std::uint32_t i = 0; i < 3 * r.width; ++i) out[i] = add_sample(out[i], d[i], r.residual_codec);
+  }
+  return true;
+}
+
 bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
                            std::size_t size, RgbImage& out, std::string& error, int threads) {
   RgbImage residual;
@@ -50,12 +73,7 @@ bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_cod
   RgbImage sum(prediction.width, prediction.height);
   const std::uint8_t* p = prediction.pixels.data();
   const std::uint8_t* d = residual.pixels.data();
-  if (residual_codec == kKeyframeLossless) {
-    for (std::size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] = std::uint8_t(p[i] + d[i]);
-  } else {
-    for (std::size_t i = 0; i < sum.pixels.size(); ++i)
-      sum.pixels[i] = std::uint8_t(std::clamp(int(p[i]) + int(d[i]) - 128, 0, 255));
-  }
+  for (std::size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] = add_sample(p[i], d[i], residual_codec);
   out = std::move(sum);
   return true;
 }

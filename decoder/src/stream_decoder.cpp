@@ -276,14 +276,24 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
     return true;
   }
   if (!synthesize_view(fr.ref_id, fr.t, out, error, &fr.projective, fr.t2)) return false;
-  if (fr.hole_patch_count == 0) return true;
-  bs::HolePatch patch;
-  const bs::ChunkRef* chunk = records_->patch(index);
-  if (!chunk) return error = "frame " + std::to_string(index) + ": its PTCH has not arrived", false;
-  if (!bs::read_patch(*chunk, header(), patch, error) ||
-      !core::apply_hole_patch(patch, out, mosaic_, error, threads))
-    return false;
-  clear_transparent(out);  // a patch sends colour, not alpha
+  if (fr.hole_patch_count & bs::kFramePatched) {
+    bs::HolePatch patch;
+    const bs::ChunkRef* chunk = records_->patch(index);
+    if (!chunk) return error = "frame " + std::to_string(index) + ": its PTCH has not arrived", false;
+    if (!bs::read_patch(*chunk, header(), patch, error) ||
+        !core::apply_hole_patch(patch, out, mosaic_, error, threads))
+      return false;
+  }
+  if (fr.hole_patch_count & bs::kFrameResidual) {
+    bs::FrameResidual residual;
+    const bs::ChunkRef* chunk = records_->residual(index);
+    if (!chunk) return error = "frame " + std::to_string(index) + ": its RESD has not arrived", false;
+    std::string why;
+    if (!bs::read_frame_residual(*chunk, header(), residual, error)) return false;
+    if (!core::add_frame_residual(residual, out, why, threads))
+      return error = bs::describe(*chunk, index) + ": " + why, false;
+  }
+  if (fr.hole_patch_count != 0) clear_transparent(out);  // corrections send colour, not alpha
   return true;
 }
 

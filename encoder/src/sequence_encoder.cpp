@@ -5,12 +5,14 @@
 #include <optional>
 #include <stdexcept>
 
+#include "frame_residual_encoder.h"
 #include "hole_patch_encoder.h"
 #include "keyframe_chain.h"
 #include "keyframe_planner.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
+#include "mm/core/hole_patch_decoder.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/synthesize.h"
 #include "planar_sequence.h"
@@ -116,13 +118,17 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
   return coded;
 }
 
-std::size_t payload_bytes(const std::vector<EncodedKeyframe>& coded) {
-  std::size_t n = 0;
-  for (const EncodedKeyframe& c : coded) n += c.payload.size();
-  return n;
-}
+// What an in-between gets beyond its synthesis: sent pixels, a residual.
+struct FrameCorrections {
+  std::optional<bs::HolePatch> patch;
+  std::optional<bs::FrameResidual> residual;
+};
+using Corrections = std::vector<FrameCorrections>;  // by frame; may be empty
 
-using FramePatches = std::vector<std::optional<bs::HolePatch>>;  // by frame; may be empty
+struct CodedSequence {
+  std::vector<EncodedKeyframe> keyframes;
+  Corrections corrections;
+};
 
 // Bytes that `write` adds to the stream.
 template <class Write>
@@ -164,10 +170,10 @@ void write_node(bs::StreamWriter& writer, const FrameSource& source, std::size_t
   }
 }
 
-// Frame `f`, the `i`-th in-between of `arc`, preceded by its hole patch if
-// it has one.
+// Frame `f`, the `i`-th in-between of `arc`, preceded by its hole patch and
+// residual if it has them.
 void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, const bs::Face& face,
-                      const ArcEncoding& arc, const FramePatches& patches, SequenceStats& stats) {
+                      const ArcEncoding& arc, const Corrections& corrections, SequenceStats& stats) {
   bs::FrameRecord record =
       bs::face_frame(std::uint32_t(f), face.face_id, arc.t[i],
                      bs::uses_projective_params(face.motion_model) ? arc.projective[i]
@@ -176,9 +182,13 @@ void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, co
     record.params_coded = true;
     record.param_shifts = arc.param_shifts[i];
   }
-  if (f < patches.size() && patches[f]) {
-    stats.bytes_holes += bytes_written(writer, [&] { writer.patch(*patches[f]); });
-    record.hole_patch_count = 1;
+  if (f < corrections.size() && corrections[f].patch) {
+    stats.bytes_holes += bytes_written(writer, [&] { writer.patch(*corrections[f].patch); });
+    record.hole_patch_count |= bs::kFramePatched;
+  }
+  if (f < corrections.size() && corrections[f].residual) {
+    stats.bytes_residuals += bytes_written(writer, [&] { writer.residual(*corrections[f].residual); });
+    record.hole_patch_count |= bs::kFrameResidual;
   }
   stats.bytes_other += bytes_written(writer, [&] { writer.frame(record); });
 }
@@ -196,7 +206,7 @@ void count_arc(const ArcEncoding& arc, SequenceStats& stats) {
 // The face of the arc from keyframe k - 1 to keyframe k, and its in-between
 // frames.
 void write_arc(bs::StreamWriter& writer, const SequenceSettings& settings, const KeyframePlan& plan,
-               std::size_t k, const FramePatches& patches, SequenceStats& stats) {
+               std::size_t k, const Corrections& corrections, SequenceStats& stats) {
   const ArcEncoding& arc = plan.arcs[k - 1];
   const std::size_t a = plan.keys[k - 1], b = plan.keys[k];
   bs::Face face = arc.face;
@@ -204,7 +214,8 @@ void write_arc(bs::StreamWriter& writer, const SequenceSettings& settings, const
   face.node_ids = {std::uint32_t(k - 1), std::uint32_t(k), 0};
   face.resampling = settings.bilinear ? 1 : 0;
   stats.bytes_maps += bytes_written(writer, [&] { writer.face(face, settings.zstd_level); });
-  for (std::size_t f = a + 1; f < b; ++f) write_face_frame(writer, f, f - a - 1, face, arc, patches, stats);
+  for (std::size_t f = a + 1; f < b; ++f)
+    write_face_frame(writer, f, f - a - 1, face, arc, corrections, stats);
   count_arc(arc, stats);
 }
 
@@ -213,13 +224,14 @@ void write_arc(bs::StreamWriter& writer, const SequenceSettings& settings, const
 std::vector<std::uint8_t> write_stream(const FrameSource& source, const SequenceSettings& settings,
                                        const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
                                        const std::vector<bs::NodeGeometry>& geometry, SequenceStats& stats,
-                                       const FramePatches& patches = {}) {
+                                       const Corrections& corrections = {}) {
   const std::vector<std::size_t>& keys = plan.keys;
   bs::SequenceHeader header =
       sequence_header(source, settings.fps_num, settings.fps_den, keys.size(), plan.arcs.size());
   header.alpha = settings.alpha;
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
+  stats.bytes_residuals = 0;
   stats.bytes_predicted_keyframes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
   stats.planar_faces = stats.geometry_blocks = 0;
@@ -227,7 +239,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   write_node(writer, source, 0, keys[0], coded[0], geometry, stats);
   for (std::size_t k = 1; k < keys.size(); ++k) {
     write_node(writer, source, k, keys[k], coded[k], geometry, stats);
-    write_arc(writer, settings, plan, k, patches, stats);
+    write_arc(writer, settings, plan, k, corrections, stats);
   }
   // A camera that has stopped: the remaining frames show the last keyframe.
   const std::size_t before = writer.size();
@@ -239,51 +251,25 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   return bytes;
 }
 
-// --bitrate: the highest keyframe quality whose stream fits in target_bytes.
-// Everything but the keyframe payloads is fixed by the plan, so one stream
-// written with empty payloads gives that part, and the search codes only
-// keyframes. Sizes grow with quality nearly always; where they do not, the
-// bisection still ends on a quality that fits (or on 0).
-std::vector<EncodedKeyframe> code_keyframes_for_size(const FrameSource& source,
-                                                     const SequenceSettings& settings,
-                                                     const KeyframePlan& plan,
-                                                     const std::vector<bs::NodeGeometry>& geometry,
-                                                     SequenceStats& stats, const EncodeProgress& progress) {
-  SequenceStats scratch;
-  const std::vector<EncodedKeyframe> empty(plan.keys.size(), EncodedKeyframe{1, {}, {}});
-  const std::size_t fixed = write_stream(source, settings, plan, empty, geometry, scratch).size();
-  KeyframeSettings ks = settings.keyframe;
-  // Bisection for the largest quality that fits. When none does, the last
-  // one tried is quality 0, the smallest stream there is.
-  int lo = 0, hi = 100, best_quality = -1, step = 0;
-  std::vector<EncodedKeyframe> best, last;
-  while (lo <= hi) {
-    ks.quality = (lo + hi + 1) / 2;
-    // The exchange rate of the quality tried, for its prediction choices.
-    last = code_keyframes(source, plan, geometry, ks, settings, keyframe_lambda(source, ks, 0), stats);
-    if (progress)
-      progress(std::min(source.frame_count, source.frame_count * (8 + ++step) / 16), source.frame_count);
-    if (fixed + payload_bytes(last) <= settings.target_bytes) {
-      best = std::move(last);
-      best_quality = ks.quality;
-      lo = ks.quality + 1;
-    } else {
-      hi = ks.quality - 1;
-    }
-  }
-  stats.target_met = best_quality >= 0;
-  stats.keyframe_quality = std::max(best_quality, 0);
-  return stats.target_met ? best : last;
-}
+// What the corrections of an in-between cost.
+struct CorrectionPrices {
+  bool patches = false, residuals = false;
+  HolePatchPrice patch;
+  double residual_lambda = 0;
+};
 
-// The hole patches of every in-between, judged on what the decoder will show:
-// synthesis from the decoded keyframes.
-FramePatches plan_patches(const FrameSource& source, const SequenceSettings& settings,
-                          const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
-                          const std::vector<bs::NodeGeometry>& geometry, const HolePatchPrice& price,
-                          SequenceStats& stats, const std::function<void(std::size_t)>& done) {
-  FramePatches patches(source.frame_count);
-  if (plan.arcs.empty()) return patches;
+// The hole patches and residuals of every in-between, judged on what the
+// decoder will show: synthesis from the decoded keyframes, then the patch,
+// then the residual over what the patch leaves.
+Corrections plan_corrections(const FrameSource& source, const SequenceSettings& settings,
+                             const KeyframeSettings& ks, const KeyframePlan& plan,
+                             const std::vector<EncodedKeyframe>& coded,
+                             const std::vector<bs::NodeGeometry>& geometry, const CorrectionPrices& price,
+                             SequenceStats& stats, const std::function<void(std::size_t)>& done) {
+  Corrections corrections(source.frame_count);
+  stats.patch_candidates = stats.patched_frames = stats.patch_tiles = stats.residual_frames = 0;
+  if (plan.arcs.empty()) return corrections;
+  RgbImage mosaic;
   RgbImage truth;
   DepthImage depth;
   core::SynthesisScratch scratch;
@@ -310,19 +296,30 @@ FramePatches plan_patches(const FrameSource& source, const SequenceSettings& set
         for (std::size_t p = 0; p < holes.size(); ++p) holes[p] = !l0.covered[p] && !l1.covered[p];
       }
       source.load(f, truth, depth);
-      HolePatchDecision decision;
-      patches[f] =
-          choose_hole_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
-                            settings.keyframe, price, settings.patch_tile_log2, decision);
-      stats.patch_candidates += decision.candidates;
-      if (patches[f]) {
-        ++stats.patched_frames;
-        stats.patch_tiles += patches[f]->tiles.size();
+      FrameCorrections& c = corrections[f];
+      if (price.patches) {
+        HolePatchDecision decision;
+        c.patch =
+            choose_hole_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
+                              ks, price.patch, settings.patch_tile_log2, decision);
+        stats.patch_candidates += decision.candidates;
+        if (c.patch) {
+          ++stats.patched_frames;
+          stats.patch_tiles += c.patch->tiles.size();
+          std::string error;
+          if (!core::apply_hole_patch(*c.patch, out, mosaic, error))
+            throw std::runtime_error("frame " + std::to_string(f) + ": hole patch does not decode: " + error);
+        }
+      }
+      if (price.residuals) {
+        FrameResidualDecision decision;
+        c.residual = choose_frame_residual(std::uint32_t(f), out, truth, ks, price.residual_lambda, decision);
+        stats.residual_frames += c.residual.has_value();
       }
       if (done) done(f);
     }
   }
-  return patches;
+  return corrections;
 }
 
 // One exchange rate between bits and squared error for every decision that
@@ -377,11 +374,12 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   check_settings(source, requested);
   SequenceSettings settings = requested;
   const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
+  const bool residuals_wanted = settings.frame_residuals && !settings.keyframe.lossless && !settings.alpha;
   const bool rd_plan = settings.adaptive_keyframes && settings.rd_keyframes;
   HolePatchPrice price;
   if (patches_wanted || settings.rd_quadtree || rd_plan) price = measure_rd_price(source, settings, stats);
   // Progress: half the bar for planning, a quarter for coding keyframes, a
-  // quarter for hole patches.
+  // quarter for hole patches and residuals.
   const std::size_t total = source.frame_count;
   const auto report = [&](std::size_t done) {
     if (progress) progress(done, total);
@@ -392,18 +390,60 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   record_plan(source, settings, plan, stats);
   std::vector<bs::NodeGeometry> geometry;
   if (settings.planar_geometry) geometry = planarise_plan(source, settings, plan);
-  std::vector<EncodedKeyframe> coded;
-  if (settings.target_bytes > 0)
-    coded = code_keyframes_for_size(source, settings, plan, geometry, stats, progress);
-  else
-    coded = code_keyframes(source, plan, geometry, settings.keyframe, settings,
-                           keyframe_lambda(source, settings.keyframe, stats.rd_lambda), stats,
-                           [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); });
-  FramePatches patches;
-  if (patches_wanted)
-    patches = plan_patches(source, settings, plan, coded, geometry, price, stats,
-                           [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
-  std::vector<std::uint8_t> bytes = write_stream(source, settings, plan, coded, geometry, stats, patches);
+  // Keyframes and corrections at one quality, each choice at the exchange
+  // rate of the keyframe codec there.
+  const auto code_at = [&](const KeyframeSettings& ks, double lambda,
+                           const std::function<void(std::size_t)>& keyed,
+                           const std::function<void(std::size_t)>& corrected) {
+    CodedSequence c;
+    c.keyframes = code_keyframes(source, plan, geometry, ks, settings, lambda, stats, keyed);
+    if (patches_wanted || residuals_wanted) {
+      const CorrectionPrices prices{patches_wanted, residuals_wanted, price,
+                                    residuals_wanted ? lambda * settings.residual_lambda : 0.0};
+      c.corrections =
+          plan_corrections(source, settings, ks, plan, c.keyframes, geometry, prices, stats, corrected);
+    }
+    return c;
+  };
+  CodedSequence coded;
+  if (settings.target_bytes > 0) {
+    // --bitrate: the highest quality whose whole stream fits. Sizes grow
+    // with quality nearly always; where they do not, the bisection still
+    // ends on a quality that fits (or on 0, the smallest stream there is).
+    KeyframeSettings ks = settings.keyframe;
+    int lo = 0, hi = 100, best_quality = -1, step = 0;
+    CodedSequence best;
+    SequenceStats best_stats;  // the counts of the stream kept, not of the last one tried
+    while (lo <= hi) {
+      ks.quality = (lo + hi + 1) / 2;
+      coded = code_at(ks, keyframe_lambda(source, ks, 0), {}, {});
+      SequenceStats scratch;
+      const std::size_t size =
+          write_stream(source, settings, plan, coded.keyframes, geometry, scratch, coded.corrections).size();
+      report(std::min(total, total * (8 + ++step) / 16));
+      if (size <= settings.target_bytes) {
+        best = std::move(coded);
+        best_stats = stats;
+        best_quality = ks.quality;
+        lo = ks.quality + 1;
+      } else {
+        hi = ks.quality - 1;
+      }
+    }
+    if (best_quality >= 0) {
+      coded = std::move(best);
+      stats = best_stats;
+    }
+    stats.target_met = best_quality >= 0;
+    stats.keyframe_quality = std::max(best_quality, 0);
+  } else {
+    coded = code_at(
+        settings.keyframe, keyframe_lambda(source, settings.keyframe, stats.rd_lambda),
+        [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); },
+        [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
+  }
+  std::vector<std::uint8_t> bytes =
+      write_stream(source, settings, plan, coded.keyframes, geometry, stats, coded.corrections);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report(total);
   return bytes;

@@ -39,6 +39,9 @@ class StreamWriter {
   // Goes before the FRAM of its frame, which has hole_patch_count 1. Makes
   // the stream's version_minor at least kVersionMinorPatches.
   void patch(const HolePatch& patch);
+  // Goes before the FRAM of its frame, which has kFrameResidual set. Makes
+  // the stream version 2.2.
+  void residual(const FrameResidual& residual);
   // A NODE, FACE or PTCH record whose payload is already serialised
   // (concatenation copies them from other streams).
   void record(const char* type, std::uint32_t id, const std::vector<std::uint8_t>& payload);
@@ -77,6 +80,7 @@ struct StreamMap {
   std::vector<ChunkRef> geometries;  // by node_id; empty when the stream has none
   std::vector<FrameRecord> frames;   // by frame_index, all parsed
   std::vector<ChunkRef> patches;     // by frame_index; empty when the stream has none
+  std::vector<ChunkRef> residuals;   // by frame_index; empty when the stream has none
   std::size_t chunk_count = 0;
 };
 
@@ -144,6 +148,7 @@ class StreamScanner {
   const ChunkRef* face(std::uint32_t id) const { return find(faces_, id); }
   const ChunkRef* geometry(std::uint32_t node_id) const { return find(geometries_, node_id); }
   const ChunkRef* patch(std::uint32_t frame_index) const { return find(patches_, frame_index); }
+  const ChunkRef* residual(std::uint32_t frame_index) const { return find(residuals_, frame_index); }
   const FrameRecord* frame(std::uint32_t frame_index) const { return find(frames_, frame_index); }
   // The tables as scan_stream() returns them (moves the frame records out).
   void take(StreamMap& map);
@@ -169,7 +174,7 @@ class StreamScanner {
   SequenceHeader header_;
   std::uint64_t header_end_ = 0, index_offset_ = 0;
   ChunkRef index_chunk_;
-  std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, geometries_, patches_;
+  std::unordered_map<std::uint32_t, ChunkRef> nodes_, faces_, geometries_, patches_, residuals_;
   std::unordered_map<std::uint32_t, FrameRecord> frames_;
   // Per face, once a frame of it carries params (spec.md 4.10.1).
   std::unordered_map<std::uint32_t, FaceParamState> face_params_;
@@ -190,6 +195,10 @@ bool read_geometry(const ChunkRef& chunk, const SequenceHeader& header, NodeGeom
 // Parses and checks a PTCH chunk (the mosaic payload is left to the keyframe
 // decoder).
 bool read_patch(const ChunkRef& chunk, const SequenceHeader& header, HolePatch& patch, std::string& error);
+// Parses and checks a RESD chunk's fixed part (spec.md 5.9; the residual
+// payload is left to the keyframe decoder).
+bool read_frame_residual(const ChunkRef& chunk, const SequenceHeader& header, FrameResidual& residual,
+                         std::string& error);
 bool read_face(const ChunkRef& chunk, const SequenceHeader& header, std::uint32_t node_count, Face& face,
                std::string& error);
 

@@ -128,9 +128,22 @@ struct FrameRecord {
   // so when they are representable, raw otherwise.
   bool params_coded = false;
   std::array<std::uint8_t, 3> param_shifts{};
-  // 1 when a PTCH chunk (sent pixels) for this frame precedes the record.
+  // Bit 0 (kFramePatched): a PTCH chunk (sent pixels) for this frame
+  // precedes the record; bit 1 (kFrameResidual, version 2.2): a RESD chunk.
   std::uint32_t hole_patch_count = 0;
 };
+inline constexpr std::uint32_t kFramePatched = 1, kFrameResidual = 2;
+
+// --- frame_residual() (version 2.2): a correction added to a rectangle of a
+// face frame after synthesis and its hole patch, coded by a keyframe codec
+// like a predicted keyframe's residual (0: added mod 256, 1: offset by 128).
+struct FrameResidual {
+  std::uint32_t frame_index = 0;
+  std::uint32_t x = 0, y = 0, width = 0, height = 0;
+  std::uint8_t residual_codec = 1;
+  std::vector<std::uint8_t> payload;
+};
+inline constexpr std::size_t kResidualHeaderSize = 21;
 
 // --- hole_patch(): tiles of a face frame whose pixels are sent, replacing
 // what synthesis and hole fill made there. The tiles are packed into a

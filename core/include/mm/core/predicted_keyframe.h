@@ -3,7 +3,8 @@
 // planar face of one source would draw it (bilinear, holes filled); the
 // keyframe is that prediction plus a residual image coded by keyframe codec
 // 0 (added mod 256, so lossless streams stay exact) or 1 (offset by 128,
-// clamped).
+// clamped). A frame residual (spec.md 5.9) adds such a residual to a
+// rectangle of a synthesised frame.
 #pragma once
 
 #include <cstddef>
@@ -12,6 +13,7 @@
 
 #include "mm/bitstream/fixed_point.h"
 #include "mm/bitstream/node_geometry.h"
+#include "mm/bitstream/syntax.h"
 #include "mm/common/image.h"
 #include "mm/core/synthesize.h"
 
@@ -34,5 +36,10 @@ RgbImage keyframe_residual(const RgbImage& truth, const RgbImage& prediction, st
 // ("residual: " and the codec's message).
 bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
                            std::size_t size, RgbImage& out, std::string& error, int threads = 1);
+
+// Adds a RESD chunk's residual to its rectangle of `frame` (spec.md 5.9).
+// On failure returns false with `frame` unchanged and `error` set.
+bool add_frame_residual(const bs::FrameResidual& residual, RgbImage& frame, std::string& error,
+                        int threads = 1);
 
 }  // namespace mm::core

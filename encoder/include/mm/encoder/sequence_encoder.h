@@ -76,6 +76,13 @@ struct SequenceSettings {
   // Every intra_every-th keyframe at least is intra, so a seek decodes at
   // most intra_every keyframes per source node; 1 (or 0): all intra.
   int intra_every = 8;
+  // Frame residuals (bitstream 2.2, lossy keyframes, no alpha, no size
+  // target): an in-between's error against its synthesis (and patch), coded
+  // by the keyframe codec at the keyframes' quality or coarser, sent where it
+  // saves more squared error than residual_lambda times the keyframe codec's
+  // rate-distortion slope times its bits.
+  bool frame_residuals = true;
+  double residual_lambda = 1.0;
 };
 
 // What the encoder needs of the input, frame by frame.
@@ -98,6 +105,7 @@ struct SequenceStats {
   // every keyframe would have cost intra (payloads), for comparison.
   std::size_t bytes_predicted_keyframes = 0, bytes_intra_equivalent = 0;
   std::size_t predicted_keyframes = 0;
+  std::size_t bytes_residuals = 0, residual_frames = 0;  // RESD chunks, and the frames that have one
   std::size_t blocks = 0, block_pixels = 0, quadratic_blocks = 0, projective_faces = 0;
   std::size_t planar_faces = 0, geometry_blocks = 0;
   std::size_t priority_violations = 0;
