@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"patch_tiles", s.patch_tiles},
           {"patch_candidates", s.patch_candidates},
           {"rd_lambda", s.rd_lambda},
+          {"encoder_psnr", std::isfinite(s.encoder_psnr) ? nlohmann::json(s.encoder_psnr) : nlohmann::json()},
           {"target_met", s.target_met},
           {"encode_seconds", s.seconds}};
 }
@@ -142,6 +144,10 @@ void report_sequence(const MmencOptions& o, const mm::enc::SequenceStats& stats)
                  kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
                  stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
                  stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
+  if (settings.target_psnr > 0 && !o.quiet)
+    std::fprintf(stderr, "mmenc: --psnr-target %.2f dB: %s %.2f dB with quality %d\n", settings.target_psnr,
+                 stats.target_met ? "reached" : "NOT reached, best", stats.encoder_psnr,
+                 stats.keyframe_quality);
   if (settings.target_bytes == 0) return;
   if (stats.target_met) {
     if (!o.quiet)

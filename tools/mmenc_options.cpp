@@ -29,7 +29,9 @@ void add_placement_options(CLI::App& app, MmencOptions& o, Raw& r) {
       ->capture_default_str();
   app.add_option(
          "--psnr-target", r.psnr_target,
-         "With --keyint auto: the worst in-between's PSNR to keep, dB, where interpolation can reach it")
+         "With --keyint auto: the worst in-between's PSNR to keep, dB, where interpolation can reach it. "
+         "Given without --quality or --bitrate (and with lossy keyframes): also the stream's target, the "
+         "lowest --quality whose whole stream reaches this RGB PSNR")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--psnr-drop", r.psnr_drop,
@@ -235,6 +237,10 @@ std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& opti
   }
   if (!parse_rates(r, options.settings)) return 2;
   fill_settings(r, options.settings);
+  // A PSNR the user asked for and no quality or size: aim the quality at it.
+  if (app.count("--psnr-target") && !app.count("--quality") && !app.count("--bitrate") && !r.lossless &&
+      !r.alpha)
+    options.settings.target_psnr = r.psnr_target;
   if ((options.jobs > 0 || options.print_segments) && !options.frames_text.empty()) {
     std::fprintf(stderr, "mmenc: --jobs and --print-segments make their own segments; drop --frames\n");
     return 2;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -58,6 +59,15 @@ void extend_object_colour(RgbImage& color, const std::vector<std::uint8_t>& mask
   }
 }
 
+double image_sse(const RgbImage& a, const RgbImage& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    const double d = double(a.pixels[i]) - double(b.pixels[i]);
+    s += d * d;
+  }
+  return s;
+}
+
 // The keyframe exchange rate between squared error and bits, measured on
 // the first keyframe when the sequence has not measured it already.
 double keyframe_lambda(const FrameSource& source, const KeyframeSettings& settings, double measured) {
@@ -76,7 +86,7 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
                                             const std::vector<bs::NodeGeometry>& geometry,
                                             const KeyframeSettings& settings,
                                             const SequenceSettings& sequence, double lambda,
-                                            SequenceStats& stats,
+                                            SequenceStats& stats, std::vector<double>& frame_sse,
                                             const std::function<void(std::size_t)>& done = {}) {
   const std::vector<std::size_t>& keys = plan.keys;
   std::vector<EncodedKeyframe> coded;
@@ -107,6 +117,7 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
       candidate.reference_params = plan.arcs[k - 1].face.endpoints[0][1];
     }
     KeyframeChoice choice = choose_keyframe_coding(candidate, settings, lambda, scratch);
+    frame_sse[keys[k]] = image_sse(choice.decoded, color);
     depth = choice.predicted ? depth + 1 : 0;
     stats.predicted_keyframes += choice.predicted;
     stats.bytes_intra_equivalent += choice.intra_bytes;
@@ -128,7 +139,19 @@ using Corrections = std::vector<FrameCorrections>;  // by frame; may be empty
 struct CodedSequence {
   std::vector<EncodedKeyframe> keyframes;
   Corrections corrections;
+  // Each frame's squared error as a decoder will show it (NaN: not measured).
+  std::vector<double> frame_sse;
 };
+
+// The RGB PSNR of the whole sequence (its summed squared error), or NaN when
+// a frame was not measured.
+double sequence_psnr(const std::vector<double>& frame_sse, int width, int height) {
+  double total = 0;
+  for (double e : frame_sse) total += e;
+  if (std::isnan(total)) return total;
+  const double samples = 3.0 * double(width) * double(height) * double(frame_sse.size());
+  return total == 0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 * samples / total);
+}
 
 // Bytes that `write` adds to the stream.
 template <class Write>
@@ -251,6 +274,21 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   return bytes;
 }
 
+// Frames after the last keyframe show it (a camera that stopped).
+void tail_sse(const FrameSource& source, const KeyframePlan& plan,
+              const std::vector<EncodedKeyframe>& keyframes, const std::vector<bs::NodeGeometry>& geometry,
+              std::vector<double>& frame_sse) {
+  if (plan.keys.back() + 1 >= source.frame_count) return;
+  DecodedKeyframes decoded(keyframes, geometry, source.width, source.height);
+  const RgbImage& last = decoded.get(plan.keys.size() - 1);
+  RgbImage truth;
+  DepthImage depth;
+  for (std::size_t f = plan.keys.back() + 1; f < source.frame_count; ++f) {
+    source.load(f, truth, depth);
+    frame_sse[f] = image_sse(last, truth);
+  }
+}
+
 // What the corrections of an in-between cost.
 struct CorrectionPrices {
   bool patches = false, residuals = false;
@@ -265,7 +303,8 @@ Corrections plan_corrections(const FrameSource& source, const SequenceSettings& 
                              const KeyframeSettings& ks, const KeyframePlan& plan,
                              const std::vector<EncodedKeyframe>& coded,
                              const std::vector<bs::NodeGeometry>& geometry, const CorrectionPrices& price,
-                             SequenceStats& stats, const std::function<void(std::size_t)>& done) {
+                             SequenceStats& stats, std::vector<double>& frame_sse,
+                             const std::function<void(std::size_t)>& done) {
   Corrections corrections(source.frame_count);
   stats.patch_candidates = stats.patched_frames = stats.patch_tiles = stats.residual_frames = 0;
   if (plan.arcs.empty()) return corrections;
@@ -315,6 +354,9 @@ Corrections plan_corrections(const FrameSource& source, const SequenceSettings& 
         FrameResidualDecision decision;
         c.residual = choose_frame_residual(std::uint32_t(f), out, truth, ks, price.residual_lambda, decision);
         stats.residual_frames += c.residual.has_value();
+        frame_sse[f] = decision.sse_after;
+      } else {
+        frame_sse[f] = image_sse(out, truth);
       }
       if (done) done(f);
     }
@@ -361,6 +403,12 @@ void check_settings(const FrameSource& source, const SequenceSettings& settings)
   if (source.frame_count == 0) throw std::invalid_argument("a sequence needs at least one frame");
   if (settings.target_bytes > 0 && settings.keyframe.lossless)
     throw std::invalid_argument("a size target needs lossy keyframes");
+  if (settings.target_psnr > 0 && settings.keyframe.lossless)
+    throw std::invalid_argument("a PSNR target needs lossy keyframes (lossless ones are exact)");
+  if (settings.target_psnr > 0 && settings.target_bytes > 0)
+    throw std::invalid_argument("a stream has a size target or a PSNR target, not both");
+  if (settings.target_psnr > 0 && settings.alpha)
+    throw std::invalid_argument("a PSNR target needs a stream without alpha");
   if (settings.alpha && settings.hole_patches)
     throw std::invalid_argument("a stream with alpha has no hole patches (a sprite's holes are transparent)");
 }
@@ -375,6 +423,9 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   SequenceSettings settings = requested;
   const bool patches_wanted = settings.hole_patches && settings.target_bytes == 0;
   const bool residuals_wanted = settings.frame_residuals && !settings.keyframe.lossless && !settings.alpha;
+  // The stream's quality as the decoder will show it: needed to aim at a
+  // PSNR, reported when the in-betweens are synthesised anyway.
+  const bool measuring = settings.target_psnr > 0;
   const bool rd_plan = settings.adaptive_keyframes && settings.rd_keyframes;
   HolePatchPrice price;
   if (patches_wanted || settings.rd_quadtree || rd_plan) price = measure_rd_price(source, settings, stats);
@@ -396,17 +447,45 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
                            const std::function<void(std::size_t)>& keyed,
                            const std::function<void(std::size_t)>& corrected) {
     CodedSequence c;
-    c.keyframes = code_keyframes(source, plan, geometry, ks, settings, lambda, stats, keyed);
-    if (patches_wanted || residuals_wanted) {
+    c.frame_sse.assign(source.frame_count, std::nan(""));
+    c.keyframes = code_keyframes(source, plan, geometry, ks, settings, lambda, stats, c.frame_sse, keyed);
+    if (patches_wanted || residuals_wanted || measuring) {
       const CorrectionPrices prices{patches_wanted, residuals_wanted, price,
                                     residuals_wanted ? lambda * settings.residual_lambda : 0.0};
-      c.corrections =
-          plan_corrections(source, settings, ks, plan, c.keyframes, geometry, prices, stats, corrected);
+      c.corrections = plan_corrections(source, settings, ks, plan, c.keyframes, geometry, prices, stats,
+                                       c.frame_sse, corrected);
+      tail_sse(source, plan, c.keyframes, geometry, c.frame_sse);
     }
     return c;
   };
   CodedSequence coded;
-  if (settings.target_bytes > 0) {
+  if (settings.target_psnr > 0) {
+    // --psnr-target alone: the lowest quality whose whole stream, as the
+    // decoder will show it, reaches the target (or 100 when none does).
+    KeyframeSettings ks = settings.keyframe;
+    int lo = 0, hi = 100, best_quality = -1, step = 0;
+    CodedSequence best;
+    SequenceStats best_stats;
+    while (lo <= hi) {
+      ks.quality = (lo + hi) / 2;
+      coded = code_at(ks, keyframe_lambda(source, ks, 0), {}, {});
+      report(std::min(total, total * (8 + ++step) / 16));
+      if (sequence_psnr(coded.frame_sse, source.width, source.height) >= settings.target_psnr) {
+        best = std::move(coded);
+        best_stats = stats;
+        best_quality = ks.quality;
+        hi = ks.quality - 1;
+      } else {
+        lo = ks.quality + 1;
+      }
+    }
+    if (best_quality >= 0) {
+      coded = std::move(best);
+      stats = best_stats;
+    }
+    stats.target_met = best_quality >= 0;
+    stats.keyframe_quality = best_quality >= 0 ? best_quality : 100;
+  } else if (settings.target_bytes > 0) {
     // --bitrate: the highest quality whose whole stream fits. Sizes grow
     // with quality nearly always; where they do not, the bisection still
     // ends on a quality that fits (or on 0, the smallest stream there is).
@@ -444,6 +523,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   }
   std::vector<std::uint8_t> bytes =
       write_stream(source, settings, plan, coded.keyframes, geometry, stats, coded.corrections);
+  stats.encoder_psnr = sequence_psnr(coded.frame_sse, source.width, source.height);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report(total);
   return bytes;

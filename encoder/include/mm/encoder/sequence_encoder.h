@@ -83,6 +83,10 @@ struct SequenceSettings {
   // rate-distortion slope times its bits.
   bool frame_residuals = true;
   double residual_lambda = 1.0;
+  // A quality target (dB, 0: none): the lowest keyframe quality (which sets
+  // the residuals' too) whose stream, as a decoder will show it, reaches this
+  // RGB PSNR over the whole sequence. Needs lossy keyframes and no size target.
+  double target_psnr = 0;
 };
 
 // What the encoder needs of the input, frame by frame.
@@ -113,7 +117,11 @@ struct SequenceStats {
   double rd_lambda = 0;        // the keyframe codec's slope: squared error per bit
   std::size_t arcs_tried = 0;  // by the keyframe planner
   int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
-  bool target_met = true;      // with target_bytes: false when even quality 0 is larger
+  bool target_met = true;      // with target_bytes: false when even quality 0 is larger; with
+                               // target_psnr: false when even quality 100 falls short
+  // The stream's RGB PSNR against the input as the encoder computed it (every
+  // frame as a decoder shows it); NaN when the in-betweens were not synthesised.
+  double encoder_psnr = 0;
   double seconds = 0;
   std::vector<std::size_t> keyframe_indices;
 };
