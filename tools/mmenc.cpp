@@ -56,6 +56,7 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"patch_tiles", s.patch_tiles},
           {"patch_candidates", s.patch_candidates},
           {"rd_lambda", s.rd_lambda},
+          {"residual_rd_lambda", s.residual_rd_lambda},
           {"encoder_psnr", std::isfinite(s.encoder_psnr) ? nlohmann::json(s.encoder_psnr) : nlohmann::json()},
           {"target_met", s.target_met},
           {"encode_seconds", s.seconds}};

@@ -443,20 +443,51 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   if (settings.planar_geometry) geometry = planarise_plan(source, settings, plan);
   // Keyframes and corrections at one quality, each choice at the exchange
   // rate of the keyframe codec there.
-  const auto code_at = [&](const KeyframeSettings& ks, double lambda,
-                           const std::function<void(std::size_t)>& keyed,
-                           const std::function<void(std::size_t)>& corrected) {
+  // Keyframes and corrections at one quality. Keyframe choices use the
+  // keyframe codec's own slope there; residuals compete with the keyframes'
+  // quality, whose bits also lift every in-between drawn from them, so they
+  // use the whole sequence's slope (measure_slope).
+  const auto code_with = [&](const KeyframeSettings& ks, double lambda, bool residuals,
+                             double residual_lambda, const std::function<void(std::size_t)>& keyed,
+                             const std::function<void(std::size_t)>& corrected) {
     CodedSequence c;
     c.frame_sse.assign(source.frame_count, std::nan(""));
     c.keyframes = code_keyframes(source, plan, geometry, ks, settings, lambda, stats, c.frame_sse, keyed);
-    if (patches_wanted || residuals_wanted || measuring) {
-      const CorrectionPrices prices{patches_wanted, residuals_wanted, price,
-                                    residuals_wanted ? lambda * settings.residual_lambda : 0.0};
+    // Residuals need the in-betweens synthesised; so does measuring them.
+    if (patches_wanted || residuals || measuring || residuals_wanted) {
+      const CorrectionPrices prices{patches_wanted, residuals, price, residual_lambda};
       c.corrections = plan_corrections(source, settings, ks, plan, c.keyframes, geometry, prices, stats,
                                        c.frame_sse, corrected);
       tail_sse(source, plan, c.keyframes, geometry, c.frame_sse);
     }
     return c;
+  };
+  // The sequence's squared error saved per bit when the keyframe quality
+  // rises by 10 (falls, at the top), residuals left out.
+  const auto measure_slope = [&](const KeyframeSettings& ks, double lambda) {
+    KeyframeSettings other = ks;
+    other.quality = ks.quality <= 90 ? ks.quality + 10 : ks.quality - 10;
+    double sse[2] = {0, 0}, bits[2] = {0, 0};
+    for (int i = 0; i < 2; ++i) {
+      const KeyframeSettings& at = i == 0 ? ks : other;
+      const CodedSequence c =
+          code_with(at, i == 0 ? lambda : keyframe_lambda(source, at, 0), false, 0, {}, {});
+      for (double e : c.frame_sse) sse[i] += e;
+      SequenceStats scratch;
+      bits[i] =
+          8.0 *
+          double(write_stream(source, settings, plan, c.keyframes, geometry, scratch, c.corrections).size());
+    }
+    const double slope = (sse[0] - sse[1]) / (bits[1] - bits[0]);
+    return std::isfinite(slope) && slope > lambda ? slope : lambda;
+  };
+  const auto code_at = [&](const KeyframeSettings& ks, double lambda,
+                           const std::function<void(std::size_t)>& keyed,
+                           const std::function<void(std::size_t)>& corrected) {
+    const double residual_lambda =
+        residuals_wanted ? measure_slope(ks, lambda) * settings.residual_lambda : 0.0;
+    if (residuals_wanted) stats.residual_rd_lambda = residual_lambda;
+    return code_with(ks, lambda, residuals_wanted, residual_lambda, keyed, corrected);
   };
   CodedSequence coded;
   if (settings.target_psnr > 0) {

@@ -114,7 +114,10 @@ struct SequenceStats {
   std::size_t planar_faces = 0, geometry_blocks = 0;
   std::size_t priority_violations = 0;
   std::size_t patched_frames = 0, patch_tiles = 0, patch_candidates = 0;
-  double rd_lambda = 0;        // the keyframe codec's slope: squared error per bit
+  double rd_lambda = 0;  // the keyframe codec's slope: squared error per bit
+  // The sequence's slope at the keyframe quality (squared error per bit, over
+  // every frame), which frame residuals are priced at (times residual_lambda).
+  double residual_rd_lambda = 0;
   std::size_t arcs_tried = 0;  // by the keyframe planner
   int keyframe_quality = -1;   // the AV1 quality used (-1: lossless)
   bool target_met = true;      // with target_bytes: false when even quality 0 is larger; with
