@@ -19,8 +19,12 @@
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/byte_io.h"
 #include "mm/bitstream/crc32.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/frame_params.h"
+#include "mm/core/keyframe_decoder.h"
+#include "mm/core/predicted_keyframe.h"
+#include "mm/core/synthesize.h"
 #include "mm/encoder/face_encoder.h"
 #include "mm/encoder/keyframe_encoder.h"
 #include "mm/encoder/sequence_encoder.h"
@@ -74,6 +78,8 @@ Bytes encode(const Rendered& r, const std::function<void(mm::enc::SequenceSettin
   mm::enc::SequenceSettings s;
   s.hole_patches = false;     // the streams that test patches say so
   s.planar_geometry = false;  // version 1.x streams; the 2.0 ones say so
+  s.intra_every = 1;          // intra keyframes only; the 2.2 streams (predicted_*) say so
+  s.frame_residuals = false;  // no RESD chunks (2.2)
   tune(s);
   mm::enc::SequenceStats stats;
   return mm::enc::encode_sequence(source_of(r), s, stats);
@@ -1498,6 +1504,667 @@ void write_invalid_coded_params(Suite& suite) {
   }
 }
 
+// --- Bitstream 2.2: predicted keyframes (keyframe_codec 2, spec.md 5.6.3):
+// a keyframe coded as a residual against an earlier node's keyframe drawn to
+// its camera through that node's geometry.
+namespace {
+
+// The predicted keyframes of a stream: how many, the depth of the deepest
+// (5.6.3: an intra keyframe's is 0), the residual codecs.
+struct Predictions {
+  std::size_t count = 0;
+  int max_depth = 0;
+  std::set<int> residual_codecs;
+};
+
+Predictions predictions_of(const Bytes& bytes) {
+  mm::bs::StreamMap map;
+  std::string error;
+  if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) throw std::runtime_error(error);
+  Predictions p;
+  std::vector<std::int64_t> ref(map.nodes.size(), -1);
+  for (std::uint32_t id = 0; id < map.nodes.size(); ++id) {
+    mm::bs::Node n;
+    if (!map.nodes[id].payload) continue;
+    if (!mm::bs::read_node(map.nodes[id], n, error, map.header.alpha)) throw std::runtime_error(error);
+    if (n.keyframe_codec != mm::bs::kKeyframePredicted) continue;
+    mm::bs::PredictedKeyframe k;
+    if (!mm::bs::read_predicted_keyframe(n.payload.data(), n.payload.size(), k, error))
+      throw std::runtime_error(error);
+    ++p.count;
+    p.residual_codecs.insert(k.residual_codec);
+    ref[id] = k.ref_node_id;
+  }
+  for (std::size_t id = 0; id < ref.size(); ++id) {
+    int depth = 0;
+    for (std::int64_t k = ref[id]; k >= 0 && std::size_t(k) < ref.size() && depth <= 65;
+         k = ref[std::size_t(k)])
+      ++depth;
+    p.max_depth = std::max(p.max_depth, depth);
+  }
+  return p;
+}
+
+// One node of a hand-made 2.2 stream: intra (keyframe codec `codec`), or
+// predicted from node `ref` at `params` with a residual of codec `codec`
+// that aims at `truth` (or at what `truth_of` makes of the prediction).
+struct KeyNode {
+  mm::RgbImage truth;
+  bool predicted = false;
+  std::uint32_t ref = 0;
+  ProjectiveParams params = mm::bs::identity_projective();
+  std::uint8_t codec = 0;
+  std::function<mm::RgbImage(const mm::RgbImage& prediction)> truth_of;
+  bool has_geometry = true;
+  NodeGeometry geometry;            // its GEOM, right after its NODE
+  std::vector<std::uint8_t> alpha;  // streams with alpha: the object (1) per pixel; empty: all
+};
+
+struct KeyStream {
+  std::uint32_t width = 16, height = 16;
+  bool alpha = false;
+  std::uint32_t node_count = 0;  // the header's; 0: the nodes'
+  std::vector<KeyNode> nodes;
+  std::vector<std::uint32_t> shown;        // the node frames, in frame order; empty: every node in order
+  std::vector<mm::bs::Face> faces;         // planar faces (face_id = index)
+  std::vector<mm::bs::FrameRecord> views;  // their frames, after the node frames (frame_index set here)
+  // Invalid streams: the nodes written, in this order (empty: all, by id),
+  // a change to a NODE's keyframe payload, and what else to write after a
+  // node's NODE (and GEOM).
+  std::vector<std::uint32_t> order;
+  std::function<void(std::uint32_t node, Bytes& payload)> edit;
+  std::function<void(mm::bs::StreamWriter&, std::uint32_t node)> after_node;
+};
+
+// Node `i`'s geometry as a decoder reads it (none: no blocks).
+NodeGeometry geometry_read(const KeyStream& s, std::uint32_t i) {
+  NodeGeometry g;
+  if (i >= s.nodes.size() || !s.nodes[i].has_geometry) return g;
+  NodeGeometry written = s.nodes[i].geometry;
+  written.node_id = i;
+  const Bytes bytes = mm::bs::write_geometry(written, s.width, s.height);
+  std::string error;
+  if (!mm::bs::read_geometry(bytes.data(), bytes.size(), s.width, s.height, 1u << 20, g, error))
+    throw std::runtime_error(error);
+  return g;
+}
+
+// What synthesize says of a prediction (spec.md 5.6.3's planar face of one
+// source), as core::predict_keyframe makes it.
+mm::core::SynthesisStats prediction_stats(const mm::RgbImage& reference, const NodeGeometry& g,
+                                          const ProjectiveParams& params) {
+  mm::bs::Face face;
+  face.motion_model = mm::bs::kMotionModelPlanar;
+  face.source_count = 1;
+  face.max_block_log2 = 0;
+  face.blocks = g.blocks;
+  mm::core::FrameParams fp;
+  fp.sources[0].weight = mm::bs::kWeightOne;
+  fp.sources[0].projective = params;
+  mm::core::SynthesisOptions options;
+  options.resampling = mm::core::Resampling::bilinear;
+  mm::core::SynthesisScratch scratch;
+  mm::RgbImage out;
+  const mm::RgbImage* sources[1] = {&reference};
+  return mm::core::synthesize(face, sources, fp, options, scratch, out);
+}
+
+struct BuiltKeyStream {
+  Bytes bytes;
+  std::vector<mm::RgbImage> decoded;            // every node's keyframe as a decoder reconstructs it
+  std::vector<mm::RgbImage> prediction;         // predicted nodes: their prediction
+  std::vector<mm::RgbImage> residual;           // predicted nodes: their residual, decoded
+  std::vector<mm::core::SynthesisStats> stats;  // predicted nodes: their prediction's
+};
+
+mm::RgbImage decode_payload(std::uint8_t codec, const Bytes& payload, int w, int h) {
+  mm::RgbImage out;
+  std::string error;
+  if (!mm::core::decode_keyframe(codec, payload.data(), payload.size(), w, h, out, error))
+    throw std::runtime_error("a keyframe does not decode: " + error);
+  return out;
+}
+
+BuiltKeyStream key_stream(const KeyStream& s) {
+  const auto n = std::uint32_t(s.nodes.size());
+  const int w = int(s.width), h = int(s.height);
+  BuiltKeyStream built;
+  built.decoded.resize(n);
+  built.prediction.resize(n);
+  built.residual.resize(n);
+  built.stats.resize(n);
+  std::vector<Bytes> payloads(n);
+  std::vector<int> state(n, 0);  // 1: being coded, 2: coded
+  mm::core::SynthesisScratch scratch;
+  std::function<void(std::uint32_t)> code = [&](std::uint32_t i) {
+    if (state[i] == 2) return;
+    state[i] = 1;
+    const KeyNode& k = s.nodes[i];
+    mm::enc::KeyframeSettings ks;
+    ks.lossless = k.codec == mm::core::kKeyframeLossless;
+    ks.quality = 50;
+    if (!k.predicted) {
+      const auto coded = mm::enc::encode_keyframe(k.truth, ks);
+      payloads[i] = coded.payload;
+      built.decoded[i] = decode_payload(k.codec, payloads[i], w, h);
+    } else {
+      // A reference that cannot be (invalid streams): predicted from the truth.
+      mm::RgbImage p = k.truth;
+      if (k.ref < n && state[k.ref] != 1) {
+        code(k.ref);
+        const NodeGeometry g = geometry_read(s, k.ref);
+        mm::core::predict_keyframe(built.decoded[k.ref], g, k.params, scratch, p);
+        built.stats[i] = prediction_stats(built.decoded[k.ref], g, k.params);
+      }
+      const mm::RgbImage truth = k.truth_of ? k.truth_of(p) : k.truth;
+      const auto coded = mm::enc::encode_keyframe(mm::core::keyframe_residual(truth, p, k.codec), ks);
+      if (coded.codec != k.codec) throw std::runtime_error("a residual of the wrong codec");
+      payloads[i] = mm::bs::write_predicted_keyframe(k.ref, k.params, k.codec, coded.payload);
+      built.residual[i] = decode_payload(k.codec, coded.payload, w, h);
+      std::string error;
+      if (!mm::core::add_keyframe_residual(p, k.codec, coded.payload.data(), coded.payload.size(),
+                                           built.decoded[i], error))
+        throw std::runtime_error(error);
+      built.prediction[i] = std::move(p);
+    }
+    state[i] = 2;
+  };
+  for (std::uint32_t i = 0; i < n; ++i) code(i);
+
+  std::vector<std::uint32_t> shown = s.shown, order = s.order;
+  if (shown.empty())
+    for (std::uint32_t i = 0; i < n; ++i) shown.push_back(i);
+  if (order.empty())
+    for (std::uint32_t i = 0; i < n; ++i) order.push_back(i);
+  mm::bs::SequenceHeader hd;
+  hd.width = s.width;
+  hd.height = s.height;
+  hd.frame_count = std::uint32_t(shown.size() + s.views.size());
+  hd.node_count = s.node_count ? s.node_count : n;
+  hd.face_count = std::uint32_t(s.faces.size());
+  hd.alpha = s.alpha;
+  mm::bs::StreamWriter wr(hd);
+  bool any_predicted = false;
+  for (std::uint32_t i : order) {
+    const KeyNode& k = s.nodes[i];
+    mm::bs::Node node;
+    node.node_id = i;
+    node.frame_index = std::uint32_t(std::find(shown.begin(), shown.end(), i) - shown.begin());
+    node.keyframe_codec = k.predicted ? mm::bs::kKeyframePredicted : k.codec;
+    node.payload = payloads[i];
+    if (s.edit) s.edit(i, node.payload);
+    if (s.alpha)
+      node.alpha = mm::bs::encode_alpha_mask(
+          k.alpha.empty() ? std::vector<std::uint8_t>(std::size_t(w) * std::size_t(h), 1) : k.alpha, w, h);
+    wr.node(node);
+    any_predicted |= k.predicted;
+    if (k.has_geometry) {
+      NodeGeometry g = k.geometry;
+      g.node_id = i;
+      wr.geometry(g);
+    }
+    if (s.after_node) s.after_node(wr, i);
+  }
+  for (std::size_t f = 0; f < s.faces.size(); ++f) {
+    mm::bs::Face face = s.faces[f];
+    face.face_id = std::uint32_t(f);
+    face.motion_model = mm::bs::kMotionModelPlanar;
+    face.max_block_log2 = 0;
+    wr.face(face);
+  }
+  for (std::size_t f = 0; f < shown.size(); ++f) wr.frame(mm::bs::node_frame(std::uint32_t(f), shown[f]));
+  for (std::size_t v = 0; v < s.views.size(); ++v) {
+    mm::bs::FrameRecord fr = s.views[v];
+    fr.frame_index = std::uint32_t(shown.size() + v);
+    wr.frame(fr);
+  }
+  // A node written before the first GEOM chunk (invalid streams) did not
+  // raise the version.
+  if (any_predicted) wr.raise_version_minor_geometry(mm::bs::kVersionMinorPredictedKeyframes);
+  built.bytes = wr.finish();
+  return built;
+}
+
+// Every frame of a stream as RGB24 pictures (a sprite over black), in order.
+std::vector<Bytes> decoded_frames(const Bytes& bytes) {
+  MmdecSettings settings;
+  mmdec_default_settings(&settings);
+  std::vector<Bytes> frames;
+  const std::string error = mm::analysis::for_each_frame(
+      bytes.data(), bytes.size(), settings, [&](std::uint32_t, const MmdecPicture& p) {
+        Bytes f;
+        for (std::uint32_t y = 0; y < p.height; ++y) {
+          const std::uint8_t* row = p.data + std::ptrdiff_t(y) * p.stride;
+          f.insert(f.end(), row, row + 3 * std::size_t(p.width));
+        }
+        frames.push_back(std::move(f));
+      });
+  if (!error.empty()) throw std::runtime_error(error);
+  return frames;
+}
+
+// That the decoder's node frames are the generator's own reconstruction
+// (and, for lossless residuals, the truth it aimed at) pixel for pixel.
+void require_reconstruction(const std::string& name, const KeyStream& s, const BuiltKeyStream& b) {
+  const std::vector<Bytes> frames = decoded_frames(b.bytes);
+  std::vector<std::uint32_t> shown = s.shown;
+  if (shown.empty())
+    for (std::uint32_t i = 0; i < s.nodes.size(); ++i) shown.push_back(i);
+  for (std::size_t f = 0; f < shown.size(); ++f) {
+    const std::uint32_t i = shown[f];
+    mm::RgbImage expected = b.decoded[i];
+    const KeyNode& k = s.nodes[i];
+    for (std::size_t p = 0; p < k.alpha.size(); ++p)
+      if (!k.alpha[p]) expected.pixels[3 * p] = expected.pixels[3 * p + 1] = expected.pixels[3 * p + 2] = 0;
+    if (frames[f] != expected.pixels)
+      throw std::runtime_error(name + ": node " + std::to_string(i) + " decodes to another picture");
+    if (k.codec == mm::core::kKeyframeLossless && !k.truth_of && k.alpha.empty() &&
+        b.decoded[i].pixels != k.truth.pixels)
+      throw std::runtime_error(name + ": lossless node " + std::to_string(i) + " is not exact");
+  }
+}
+
+// Encoder-made 2.2 streams: keyframes predicted from the one before where
+// that costs less, an intra one at least every intra_every.
+void write_encoded_predicted_streams(Suite& suite) {
+  using mm::scene::PathKind;
+  const auto check = [](const std::string& name, const Bytes& b, int min_depth, int residual_codec,
+                        std::size_t min_intra) {
+    const Predictions p = predictions_of(b);
+    mm::bs::StreamMap map;
+    std::string error;
+    mm::bs::scan_stream(b.data(), b.size(), map, error);
+    if (b[8] != mm::bs::kVersionMajorGeometry || b[9] != mm::bs::kVersionMinorPredictedKeyframes)
+      throw std::runtime_error(name + ": version " + std::to_string(b[8]) + "." + std::to_string(b[9]) +
+                               ", not 2.2");
+    if (p.max_depth < min_depth || p.residual_codecs != std::set<int>{residual_codec} ||
+        map.nodes.size() - p.count < min_intra)
+      throw std::runtime_error(name + ": " + std::to_string(p.count) + " predicted keyframes of " +
+                               std::to_string(map.nodes.size()) + ", chains of up to " +
+                               std::to_string(p.max_depth));
+    std::printf("    %zu of %zu keyframes predicted, chains of up to %d\n", p.count, map.nodes.size(),
+                p.max_depth);
+  };
+  // A slow orbit (a fraction of a degree per frame): the keyframes are
+  // nearly each other's views.
+  const Rendered orbit = render(PathKind::orbit, 120, 9, 48, 32);
+  {
+    const Bytes b = encode(orbit, [](auto& s) {
+      s.planar_geometry = true;
+      s.keyint = 2;
+      s.intra_every = 4;
+      s.keyframe.lossless = false;
+      s.keyframe.quality = 50;
+    });
+    suite.valid("predicted_orbit_av1",
+                "2.2: keyframes 2 frames apart on a slow orbit, predicted from the one before through its "
+                "geometry (a chain of 3, then an intra keyframe: intra_every 4), AV1 residuals (offset by "
+                "128, clamped); planar faces between them",
+                b);
+    check("predicted_orbit_av1", b, 3, mm::core::kKeyframeAv1, 2);
+  }
+  {
+    const Rendered short_orbit = render(PathKind::orbit, 120, 5, 48, 32);
+    const Bytes b = encode(short_orbit, [](auto& s) {
+      s.planar_geometry = true;
+      s.keyint = 2;
+      s.intra_every = 8;
+      s.keyframe.lossless = true;
+    });
+    // Lossless: every keyframe is its frame exactly.
+    const std::vector<Bytes> frames = decoded_frames(b);
+    for (std::size_t i = 0; i < frames.size(); i += 2)
+      if (frames[i] != short_orbit.frames[i].color.pixels)
+        throw std::runtime_error("predicted_orbit_lossless: keyframe " + std::to_string(i) + " is not exact");
+    suite.valid("predicted_orbit_lossless",
+                "2.2: lossless residuals (added mod 256) on a slow orbit: keyframes 2 and 4 predicted (a "
+                "chain of 2), each exactly its frame; planar faces between them",
+                b);
+    check("predicted_orbit_lossless", b, 2, mm::core::kKeyframeLossless, 1);
+  }
+}
+
+// A planar face of nodes a and b whose endpoints shift by (dx, dy) px with
+// an epipole, and views of it.
+mm::bs::Face planar_pair(std::uint32_t a, std::uint32_t b, double dx, double dy, std::int64_t ex) {
+  mm::bs::Face f;
+  f.node_ids = {a, b, a};
+  for (auto& row : f.endpoints)
+    for (auto& p : row) p = mm::bs::identity_projective();
+  f.endpoints[0][1] = planar_view(1, 1, dx, dy, ex);
+  f.endpoints[1][0] = planar_view(1, 1, -dx, -dy, -ex);
+  return f;
+}
+
+// Four 8x8 planes of a 16x16 node, their disparities offset by `a`.
+NodeGeometry four_planes(int a) {
+  return geometry_of(
+      4, 0,
+      {plane(0, 0, 3, std::uint16_t(500 + a), 300, -200), plane(8, 0, 3, std::uint16_t(1500 + a)),
+       plane(0, 8, 3, std::uint16_t(800 + a), -300, 0), plane(8, 8, 3, std::uint16_t(2000 + a), 0, 300)});
+}
+
+KeyNode intra(const mm::RgbImage& truth, std::uint8_t codec, NodeGeometry geometry) {
+  KeyNode k;
+  k.truth = truth;
+  k.codec = codec;
+  k.geometry = std::move(geometry);
+  return k;
+}
+
+KeyNode predicted(std::uint32_t ref, const ProjectiveParams& params, std::uint8_t codec,
+                  const mm::RgbImage& truth, NodeGeometry geometry) {
+  KeyNode k = intra(truth, codec, std::move(geometry));
+  k.predicted = true;
+  k.ref = ref;
+  k.params = params;
+  return k;
+}
+
+void write_hand_made_predicted_streams(Suite& suite) {
+  constexpr std::uint8_t kLossless = mm::core::kKeyframeLossless, kAv1 = mm::core::kKeyframeAv1;
+  const auto valid = [&suite](const std::string& name, const std::string& description, const KeyStream& s) {
+    const BuiltKeyStream b = key_stream(s);
+    require_reconstruction(name, s, b);
+    suite.valid(name, description, b.bytes);
+    return b;
+  };
+  {
+    // The residual of node 1 wraps both ways: truth 255 - P, P + 128 (mod
+    // 256), 0 and 255 in turn.
+    KeyStream s;
+    s.nodes = {intra(texture(16, 16, 0), kLossless, four_planes(0)),
+               predicted(0, planar_view(1, 1, 0.5, 0.25, 1 << 18), kLossless, {}, four_planes(100)),
+               predicted(1, planar_view(1, 1, -0.75, 0.5, -(1 << 18)), kLossless, texture(16, 16, 2),
+                         four_planes(300))};
+    s.nodes[1].truth_of = [](const mm::RgbImage& p) {
+      mm::RgbImage t = p;
+      for (std::size_t i = 0; i < t.pixels.size(); ++i) {
+        const std::uint8_t v = p.pixels[i];
+        t.pixels[i] = std::uint8_t(i % 4 == 0 ? 255 - v : i % 4 == 1 ? v ^ 0x80 : i % 4 == 2 ? 0 : 255);
+      }
+      return t;
+    };
+    s.faces = {planar_pair(0, 2, 1, 0.5, 1 << 18)};
+    s.views = {view(32768)};
+    const BuiltKeyStream b = valid(
+        "predicted_lossless_wrap",
+        "2.2 by hand: lossless residuals (mod 256): truth 0, 255, 255 - P and P + 128 against the "
+        "prediction P, so sums P + D that wrap past 255 and sums that do not; a chain of 2; a planar face of "
+        "a predicted node",
+        s);
+    bool over = false, under = false;
+    const mm::RgbImage& p = b.prediction[1];
+    for (std::size_t i = 0; i < p.pixels.size(); ++i) {
+      over |= p.pixels[i] + b.residual[1].pixels[i] > 255;
+      under |= p.pixels[i] + b.residual[1].pixels[i] < 256 && b.residual[1].pixels[i] > 0;
+    }
+    if (!over || !under) throw std::runtime_error("predicted_lossless_wrap: the residual does not wrap");
+  }
+  {
+    KeyStream s;
+    s.width = 12;
+    s.height = 10;
+    s.nodes = {intra(texture(12, 10, 0), kAv1, geometry_of(3, 0, {})),
+               predicted(0, planar_view(1.1, 0.9, 2.5, -1.5, 1 << 20), kAv1, texture(12, 10, 1),
+                         geometry_of(3, 0, {plane(0, 0, 3, 700)}))};
+    const BuiltKeyStream b =
+        valid("predicted_copy",
+              "2.2 by hand: a predicted keyframe whose reference's geometry has no blocks: the prediction is "
+              "a copy of the reference whatever ref_params say; AV1 keyframe and residual",
+              s);
+    if (!b.stats[1].copied) throw std::runtime_error("predicted_copy: the prediction is not a copy");
+  }
+  {
+    // Every block behind the camera (m8 < 0): nothing drawn, nothing to
+    // fill from.
+    ProjectiveParams behind = planar_view(1, 1, 0.5, 0);
+    behind.m[8] = -behind.m[8];
+    KeyStream s;
+    s.width = s.height = 8;
+    const NodeGeometry g = geometry_of(3, 0,
+                                       {plane(0, 0, 2, 600, 200, 0), plane(4, 0, 2, 900),
+                                        plane(0, 4, 2, 1200), plane(4, 4, 2, 300, 0, -200)});
+    s.nodes = {intra(texture(8, 8, 0), kLossless, g), predicted(0, behind, kLossless, texture(8, 8, 1), g)};
+    const BuiltKeyStream b =
+        valid("predicted_nothing_drawn",
+              "2.2 by hand: a predicted keyframe whose reference's blocks are all behind the camera: "
+              "nothing drawn, nothing to fill from, a black prediction (not a copy); lossless residual",
+              s);
+    const auto& p = b.prediction[1].pixels;
+    if (b.stats[1].copied || b.stats[1].uncovered != 64 ||
+        std::any_of(p.begin(), p.end(), [](int v) { return v; }))
+      throw std::runtime_error("predicted_nothing_drawn: the prediction is not black");
+  }
+  {
+    // Node 0's geometry lacks the 4x4 block at (4, 4); the view moves 2.5 px
+    // and more: holes at the left edge and behind the missing block.
+    std::vector<mm::bs::Block> blocks;
+    for (int y = 0; y < 16; y += 4)
+      for (int x = 0; x < 16; x += 4)
+        if (x != 4 || y != 4)
+          blocks.push_back(plane(x, y, 2, std::uint16_t(400 + 50 * x + 30 * y), (x - 6) * 400, 0));
+    KeyStream s;
+    s.nodes = {intra(texture(16, 16, 0), kLossless, geometry_of(4, 0, blocks)),
+               predicted(0, planar_view(1, 1, 2.5, 0.5, 1 << 19), kAv1, {}, four_planes(0))};
+    // Saturated where the residual sum clamps: 255 over a bright prediction, 0
+    // over a dark one (the left half), texture elsewhere.
+    s.nodes[1].truth_of = [](const mm::RgbImage& p) {
+      mm::RgbImage t = texture(16, 16, 3);
+      for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 8; ++x)
+          for (int c = 0; c < 3; ++c) t.at(x, y)[c] = p.at(x, y)[c] >= 128 ? 255 : 0;
+      return t;
+    };
+    const BuiltKeyStream b =
+        valid("predicted_holes",
+              "2.2 by hand: a prediction with holes (an absent leaf, the frame's edge), filled; an AV1 "
+              "residual whose sums clamp at 0 and 255",
+              s);
+    if (b.stats[1].uncovered == 0) throw std::runtime_error("predicted_holes: the prediction has no holes");
+    bool high = false, low = false;
+    for (std::size_t i = 0; i < b.prediction[1].pixels.size(); ++i) {
+      const int sum = b.prediction[1].pixels[i] + b.residual[1].pixels[i] - 128;
+      high |= sum > 255;
+      low |= sum < 0;
+    }
+    if (!high || !low) throw std::runtime_error("predicted_holes: the residual sums do not clamp both ways");
+  }
+  {
+    KeyStream s;
+    s.nodes = {
+        intra(texture(16, 16, 0), kLossless, four_planes(0)),
+        intra(texture(16, 16, 1), kAv1, four_planes(50)),
+        predicted(0, planar_view(1, 1, 1.25, -0.5, 1 << 18), kAv1, texture(16, 16, 2), four_planes(100)),
+        predicted(0, planar_view(0.95, 1.05, -1, 0.75, -(1 << 18)), kLossless, texture(16, 16, 3),
+                  four_planes(200))};
+    s.faces = {planar_pair(2, 3, -2, 1, -(1 << 18))};
+    s.views = {view(16384), view(49152, {planar_view(1, 1, -0.5, 0.25), planar_view(1, 1, 1.5, -0.75)})};
+    valid("predicted_shared_reference",
+          "2.2 by hand: nodes 2 and 3 both predicted from node 0 (not the node before them), one AV1 and "
+          "one lossless residual; a planar face of the two predicted nodes",
+          s);
+  }
+  {
+    // A sprite: node 0's object a disc, its geometry only around it (holes
+    // elsewhere, filled in the prediction too); the prediction reads node 0's
+    // colours outside its disc, which its frame shows black.
+    const auto disc = [](double cx, double cy, double r) {
+      std::vector<std::uint8_t> m(256);
+      for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) m[std::size_t(y * 16 + x)] = std::hypot(x - cx, y - cy) <= r;
+      return m;
+    };
+    std::vector<mm::bs::Block> around;
+    for (int y = 0; y < 16; y += 4)
+      for (int x = 0; x < 16; x += 4)
+        if (x >= 4 && x < 12 && y >= 4 && y < 16)
+          around.push_back(plane(x, y, 2, std::uint16_t(900 + 20 * x + 10 * y)));
+    KeyStream s;
+    s.alpha = true;
+    s.nodes = {intra(texture(16, 16, 0), kLossless, geometry_of(4, 0, around)),
+               predicted(0, planar_view(1, 1, 1.5, -1, 1 << 18), kLossless, texture(16, 16, 1),
+                         geometry_of(4, 0, around))};
+    s.nodes[0].alpha = disc(7.5, 9, 4.5);
+    s.nodes[1].alpha = disc(9, 8, 5);
+    s.faces = {planar_pair(0, 1, 1.5, -1, 1 << 18)};
+    s.views = {view(32768)};
+    const BuiltKeyStream b =
+        valid("alpha_predicted",
+              "2.2 by hand, with alpha: a predicted keyframe of a sprite (its own alpha mask) from a "
+              "reference whose geometry covers only the object (holes filled in the prediction); the "
+              "reference's colours outside its mask are predicted from, not cleared; a planar face of them",
+              s);
+    if (b.stats[1].uncovered == 0) throw std::runtime_error("alpha_predicted: the prediction has no holes");
+  }
+  {
+    KeyStream s;
+    s.width = s.height = 1;
+    for (std::uint32_t k = 0; k <= std::uint32_t(mm::bs::kMaxPredictionDepth); ++k) {
+      mm::RgbImage px(1, 1);
+      px.pixels = {std::uint8_t(k * 37 + 10), std::uint8_t(k * 91 + 20), std::uint8_t(30 - k * 13)};
+      const NodeGeometry g = geometry_of(0, 0, {plane(0, 0, 0, std::uint16_t(1000 + k))});
+      s.nodes.push_back(k == 0 ? intra(px, kLossless, g)
+                               : predicted(k - 1, mm::bs::identity_projective(), kLossless, px, g));
+    }
+    s.shown = {64, 1, 0};
+    valid("predicted_chain_64",
+          "2.2 by hand: 1x1 frames, a chain of 64 predicted keyframes (the most, MAX_PREDICTION_DEPTH), each "
+          "from the one before; the first frame shows the last of them",
+          s);
+  }
+}
+
+// --- Invalid predicted keyframes, in the order spec.md 5.6.3 checks them.
+// The base: 4x4 frames, node 0 intra, node 1 predicted from it (lossless),
+// both with geometry; frame 0 shows node 0, frame 1 node 1 (where the
+// errors are found).
+KeyStream small_predicted() {
+  KeyStream s;
+  s.width = s.height = 4;
+  for (int i = 0; i < 2; ++i)
+    s.nodes.push_back(intra(texture(4, 4, i), mm::core::kKeyframeLossless,
+                            geometry_of(2, 0,
+                                        {plane(0, 0, 1, std::uint16_t(100 + i)), plane(2, 0, 1, 200, 10, 0),
+                                         plane(0, 2, 1, 300, 0, -10)})));
+  s.nodes[1].predicted = true;
+  s.nodes[1].params = planar_view(1, 1, 0.5, 0);
+  return s;
+}
+
+void write_invalid_predicted(Suite& suite) {
+  const auto invalid = [&suite](const std::string& name, const std::string& description, const KeyStream& s) {
+    suite.invalid(name, description, key_stream(s).bytes);
+  };
+  const auto edited = [](std::function<void(Bytes&)> edit) {
+    KeyStream s = small_predicted();
+    s.edit = [edit](std::uint32_t node, Bytes& p) {
+      if (node == 1) edit(p);
+    };
+    return s;
+  };
+  if (!first_error(key_stream(small_predicted()).bytes, nullptr).empty())
+    throw std::runtime_error("the predicted base stream does not decode");
+  invalid("predicted_truncated", "a predicted keyframe's payload of 100 bytes (the fixed part is 101)",
+          edited([](Bytes& p) { p.resize(mm::bs::kPredictedHeaderSize - 1); }));
+  invalid("predicted_params_out_of_range", "a predicted keyframe's ref_params with m[0] = 2^34 + 1",
+          edited([](Bytes& p) {
+            const std::uint64_t v = std::uint64_t(mm::bs::kMaxProjectiveLinear + 1);
+            for (int i = 0; i < 8; ++i) p[4 + std::size_t(i)] = std::uint8_t(v >> (8 * i));
+          }));
+  invalid("predicted_residual_codec_2", "a predicted keyframe whose residual_codec is 2",
+          edited([](Bytes& p) { p[mm::bs::kPredictedHeaderSize - 1] = 2; }));
+  {
+    KeyStream s = small_predicted();
+    for (KeyNode& k : s.nodes) k.has_geometry = false;
+    const Bytes b = key_stream(s).bytes;
+    if (b[8] != mm::bs::kVersionMajor) throw std::runtime_error("predicted_in_version_1: not a 1.x stream");
+    suite.invalid("predicted_in_version_1", "a predicted keyframe in a version 1.0 stream (no GEOM chunks)",
+                  b);
+  }
+  {
+    KeyStream s = small_predicted();
+    s.nodes[1].ref = 2;
+    invalid("predicted_ref_outside", "a predicted keyframe naming node 2 of a 2-node stream", s);
+    s.nodes[1].ref = 1;
+    invalid("predicted_self_reference", "node 1 predicted from node 1", s);
+  }
+  {
+    KeyStream s = small_predicted();
+    s.nodes.push_back(intra(texture(4, 4, 2), mm::core::kKeyframeLossless, s.nodes[0].geometry));
+    s.nodes[1].ref = 2;
+    invalid("predicted_ref_later", "node 1 predicted from node 2, whose NODE (and GEOM) come after it", s);
+    s.nodes.pop_back();
+    s.node_count = 3;
+    invalid("predicted_ref_unsent", "node 1 predicted from node 2 of 3, which is never sent", s);
+  }
+  {
+    KeyStream s = small_predicted();
+    s.nodes[0].has_geometry = false;
+    invalid("predicted_ref_no_geometry", "node 1 predicted from node 0, which has no GEOM (node 1 has one)",
+            s);
+    const NodeGeometry g0 = s.nodes[0].geometry;
+    s.after_node = [g0](mm::bs::StreamWriter& w, std::uint32_t node) {
+      if (node != 1) return;
+      NodeGeometry g = g0;
+      g.node_id = 0;
+      w.geometry(g);
+    };
+    invalid("predicted_ref_geometry_later",
+            "node 1 predicted from node 0, whose GEOM comes after node 1's NODE", s);
+    s.after_node = [g0](mm::bs::StreamWriter& w, std::uint32_t node) {
+      if (node != 0) return;
+      NodeGeometry g = g0;
+      g.node_id = 0;
+      Bytes payload = mm::bs::write_geometry(g, 4, 4);
+      payload.resize(6);
+      w.record("GEOM", 0, payload);
+      w.raise_version_major(mm::bs::kVersionMajorGeometry);
+    };
+    invalid("predicted_ref_geometry_cut", "node 1 predicted from node 0, whose GEOM payload is 6 bytes", s);
+  }
+  invalid("predicted_residual_trailing",
+          "a predicted keyframe's lossless residual with a byte after its zstd frame",
+          edited([](Bytes& p) { p.push_back(0); }));
+  {
+    // Node 2 from node 1 from node 0; node 1's residual has a byte too
+    // many. Frame 1 shows node 2: its reference's error is its own.
+    KeyStream s = small_predicted();
+    s.nodes.push_back(s.nodes[1]);
+    s.nodes[2].ref = 1;
+    s.shown = {0, 2, 1};
+    s.edit = [](std::uint32_t node, Bytes& p) {
+      if (node == 1) p.push_back(0);
+    };
+    invalid("predicted_reference_broken",
+            "node 2 predicted from node 1, whose lossless residual has a byte after its zstd frame (frame 1 "
+            "shows node 2)",
+            s);
+  }
+  {
+    // 1x1 frames: node 0 intra, nodes 1 .. 65 each predicted from the one
+    // before; frame 0 shows node 65, so nothing is decoded before it.
+    KeyStream s;
+    s.width = s.height = 1;
+    for (std::uint32_t k = 0; k <= std::uint32_t(mm::bs::kMaxPredictionDepth) + 1; ++k) {
+      mm::RgbImage px(1, 1);
+      px.pixels = {std::uint8_t(k * 37 + 10), std::uint8_t(k * 91 + 20), std::uint8_t(30 - k * 13)};
+      const NodeGeometry g = geometry_of(0, 0, {plane(0, 0, 0, std::uint16_t(1000 + k))});
+      s.nodes.push_back(
+          k == 0 ? intra(px, mm::core::kKeyframeLossless, g)
+                 : predicted(k - 1, mm::bs::identity_projective(), mm::core::kKeyframeLossless, px, g));
+    }
+    s.shown = {65};
+    invalid(
+        "predicted_chain_65",
+        "1x1 frames: a chain of 65 predicted keyframes (one more than MAX_PREDICTION_DEPTH); frame 0 shows "
+        "the last",
+        s);
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: mm_conformance_gen OUT_DIR\n");
@@ -1518,6 +2185,8 @@ int main(int argc, char** argv) {
     write_hand_made_geometry_streams(suite);
     write_geometry_lattice_stream(suite);
     write_coded_params_streams(suite);
+    write_encoded_predicted_streams(suite);
+    write_hand_made_predicted_streams(suite);
     const Bytes good = encode(slide, [](auto& s) {
       s.keyint = 4;
       s.keyframe.lossless = true;
@@ -1528,6 +2197,7 @@ int main(int argc, char** argv) {
     write_invalid_geometry(suite);
     write_invalid_planar_faces(suite);
     write_invalid_coded_params(suite);
+    write_invalid_predicted(suite);
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());

@@ -42,6 +42,10 @@ set_tests_properties(simd_kernels_scalar_override PROPERTIES LABELS unit ENVIRON
 mm_add_test(lattice_test SOURCES lattice_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 mm_add_test(segments_test SOURCES segments_test.cpp LIBS mm_encoder mm_decoder mm_analysis_stream mm_bitstream mm_scene)
 mm_add_test(sprite_test SOURCES sprite_test.cpp LIBS mm_encoder mm_decoder mm_scene)
+mm_add_test(predicted_keyframe_test SOURCES predicted_keyframe_test.cpp
+  LIBS mm_encoder mm_decoder mm_analysis_stream mm_bitstream mm_scene)
+# encoder/src/keyframe_chain.h: the encoder's closed-loop keyframes.
+target_include_directories(predicted_keyframe_test PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/antialias_work)
@@ -85,7 +89,7 @@ mm_add_test(allocation_bound_test SOURCES allocation_bound_test.cpp LIBS mm_bits
 option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
   fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads fuzz_arith
-  fuzz_geometry fuzz_frame_params)
+  fuzz_geometry fuzz_frame_params fuzz_predicted_keyframe)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_core mm_bitstream)
@@ -94,8 +98,8 @@ foreach(t IN LISTS MM_FUZZ_TARGETS)
     ${PROJECT_SOURCE_DIR}/conformance/invalid ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
   set_tests_properties(fuzz_replay_${t} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
-# Writes the seeds of fuzz_keyframe, fuzz_block_list, fuzz_synthesize and
-# fuzz_geometry (scripts/fuzz).
+# Writes the seeds of fuzz_keyframe, fuzz_block_list, fuzz_synthesize,
+# fuzz_geometry and fuzz_predicted_keyframe (scripts/fuzz).
 add_executable(fuzz_make_seeds fuzz/make_seeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE mm_bitstream)
 mm_project_warnings(fuzz_make_seeds)

@@ -6,13 +6,16 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include "mm/analysis/stream_md5.h"
+#include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/frame_params.h"
+#include "mm/core/synthesize.h"
 #include "mmdec/mmdec.h"
 #include "planar_fate.h"  // conformance/
 #include "test_files.h"
@@ -107,11 +110,55 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
       }
       if (area < std::uint64_t(map.header.width) * map.header.height) seen.insert("GEOM present_flag 0");
     }
-    for (const auto& c : map.nodes) {
+    // Predicted keyframes (version 2.2): each one's reference, residual
+    // codec and prediction (its holes from the geometry and params alone).
+    std::vector<std::int64_t> reference(map.nodes.size(), -1);
+    std::map<std::uint32_t, int> predicted_from;
+    for (std::uint32_t id = 0; id < map.nodes.size(); ++id) {
       mm::bs::Node n;
-      ASSERT_TRUE(mm::bs::read_node(c, n, error, map.header.alpha)) << error;
+      ASSERT_TRUE(mm::bs::read_node(map.nodes[id], n, error, map.header.alpha)) << error;
       seen.insert("keyframe codec " + std::to_string(n.keyframe_codec));
       if (map.header.alpha) seen.insert("alpha, keyframe codec " + std::to_string(n.keyframe_codec));
+      if (n.keyframe_codec != mm::bs::kKeyframePredicted) continue;
+      mm::bs::PredictedKeyframe p;
+      ASSERT_TRUE(mm::bs::read_predicted_keyframe(n.payload.data(), n.payload.size(), p, error)) << error;
+      if (bytes[8] == mm::bs::kVersionMajorGeometry && bytes[9] >= mm::bs::kVersionMinorPredictedKeyframes)
+        seen.insert("version 2.2");
+      seen.insert("predicted residual codec " + std::to_string(p.residual_codec));
+      ASSERT_LT(p.ref_node_id, id) << s.filename() << ": a reference that does not precede its node";
+      reference[id] = p.ref_node_id;
+      if (p.ref_node_id + 1 != id) seen.insert("predicted from a node not the one before");
+      if (++predicted_from[p.ref_node_id] == 2) seen.insert("two predicted from one reference");
+      ASSERT_LT(p.ref_node_id, geometry.size()) << s.filename() << ": a reference without geometry";
+      const mm::bs::NodeGeometry& g = geometry[p.ref_node_id];
+      if (g.blocks.empty()) {
+        seen.insert("predicted from a geometry without blocks");
+        continue;
+      }
+      mm::bs::Face face;
+      face.motion_model = mm::bs::kMotionModelPlanar;
+      face.source_count = 1;
+      face.max_block_log2 = 0;
+      face.blocks = g.blocks;
+      mm::core::FrameParams fp;
+      fp.sources[0].weight = mm::bs::kWeightOne;
+      fp.sources[0].projective = p.ref_params;
+      mm::core::SynthesisOptions options;
+      options.resampling = mm::core::Resampling::bilinear;
+      mm::core::SynthesisScratch scratch;
+      const mm::RgbImage ref(int(map.header.width), int(map.header.height));
+      const mm::RgbImage* sources[1] = {&ref};
+      mm::RgbImage out;
+      const mm::core::SynthesisStats stats = mm::core::synthesize(face, sources, fp, options, scratch, out);
+      if (stats.uncovered > 0) seen.insert("predicted with holes");
+      if (stats.uncovered == std::size_t(map.header.width) * map.header.height)
+        seen.insert("predicted with no block drawn");
+    }
+    for (std::size_t id = 0; id < reference.size(); ++id) {
+      int depth = 0;
+      for (std::int64_t r = reference[id]; r >= 0; r = reference[std::size_t(r)]) ++depth;
+      if (depth >= 2) seen.insert("predicted chain depth >= 2");
+      if (depth == mm::bs::kMaxPredictionDepth) seen.insert("predicted chain depth 64");
     }
     std::vector<mm::bs::Face> faces(map.faces.size());
     for (std::uint32_t id = 0; id < map.faces.size(); ++id) {
@@ -130,6 +177,9 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
         seen.insert("motion model 2, " + std::to_string(f.source_count) + " sources");
         if (map.header.alpha) seen.insert("alpha, motion model 2");
         if (f.node_ids[0] == f.node_ids[1]) seen.insert("motion model 2, one node as both sources");
+        for (int src = 0; src < f.source_count; ++src)
+          if (f.node_ids[std::size_t(src)] < reference.size() && reference[f.node_ids[std::size_t(src)]] >= 0)
+            seen.insert("motion model 2, a predicted source");
         continue;
       }
       if (f.blocks.empty()) seen.insert("face without blocks");
@@ -245,6 +295,14 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
                         "motion model 2, t2 > 0",
                         "motion model 2, params from the endpoints",
                         "motion model 2, the frame's own params"})
+    want.push_back(w);
+  // Version 2.2: predicted keyframes.
+  for (const char* w :
+       {"version 2.2", "keyframe codec 2", "alpha, keyframe codec 2", "predicted residual codec 0",
+        "predicted residual codec 1", "predicted chain depth >= 2", "predicted chain depth 64",
+        "predicted from a node not the one before", "two predicted from one reference",
+        "predicted from a geometry without blocks", "predicted with holes", "predicted with no block drawn",
+        "motion model 2, a predicted source"})
     want.push_back(w);
   for (auto fate : {mm::conformance::PlanarFate::drawn, mm::conformance::PlanarFate::drawn_clipped,
                     mm::conformance::PlanarFate::drawn_shrunk, mm::conformance::PlanarFate::behind_camera,

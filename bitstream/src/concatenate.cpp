@@ -9,16 +9,6 @@
 namespace mm::bs {
 namespace {
 
-// Where node() (spec.md 3.5) keeps keyframe_codec and where its payload,
-// whose first field is a predicted keyframe's ref_node_id, starts.
-constexpr std::size_t kNodeCodecOffset = 144, kNodePayloadOffset = 149;
-
-// A predicted keyframe (whose payload holds at least its ref_node_id; a
-// shorter one fails when decoded, in the joined stream as in its segment).
-bool names_reference(const std::vector<std::uint8_t>& node) {
-  return node.size() >= kNodePayloadOffset + 4 && node[kNodeCodecOffset] == kKeyframePredicted;
-}
-
 void put_u32(std::vector<std::uint8_t>& p, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[at + std::size_t(i)] = std::uint8_t(v >> (8 * i));
 }
@@ -27,6 +17,18 @@ std::uint32_t get_u32(const std::uint8_t* p) {
   std::uint32_t v = 0;
   for (int i = 0; i < 4; ++i) v |= std::uint32_t(p[i]) << (8 * i);
   return v;
+}
+
+// Where node() (spec.md 3.5) keeps keyframe_codec and where its payload,
+// whose first field is a predicted keyframe's ref_node_id, starts.
+constexpr std::size_t kNodeCodecOffset = 144, kNodePayloadOffset = 149;
+
+// A predicted keyframe whose payload holds at least its ref_node_id (a
+// shorter one fails when decoded, in the joined stream as in its segment).
+bool names_reference(const std::vector<std::uint8_t>& node) {
+  if (node.size() < kNodePayloadOffset || node[kNodeCodecOffset] != kKeyframePredicted) return false;
+  const std::uint32_t payload_size = get_u32(node.data() + kNodeCodecOffset + 1);
+  return payload_size >= 4 && node.size() >= kNodePayloadOffset + 4;
 }
 
 bool same_format(const SequenceHeader& a, const SequenceHeader& b) {

@@ -9,6 +9,10 @@
 # Version 2.1: a FRAM's params may be coded (params_coded, bit 7 of the count byte) against
 # a prediction from the face's endpoints and its earlier frames (4.10); scan() decodes them
 # with ParamHistory and coded_params() and records every frame that fits its face.
+# Version 2.2: a NODE may hold a predicted keyframe (keyframe_codec 2, 5.6.3): its reference
+# node's keyframe drawn through the reference's geometry (one-source planar synthesis, bilinear,
+# holes filled) plus a residual coded by codec 0 or 1; Keyframes.decode_at() follows the chain
+# of references (at most 64 predicted keyframes) and caches each keyframe with its depth.
 import ctypes, hashlib, os, struct, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mmdec_arith import ArithDecoder, Ctx, SeCtx
@@ -24,6 +28,24 @@ def unzstd(b, n):
     r = Z.ZSTD_decompress(out, n, b, len(b))
     if Z.ZSTD_isError(r) or r != n: raise Exception("corrupt")
     return out.raw[:n]
+Z.ZSTD_getErrorName.restype = ctypes.c_char_p
+def unzstd_keyframe(b, W, H):   # the payload of a lossless keyframe (5.6.1), with its reference messages
+    def fail(msg): raise Exception("lossless keyframe: "+msg)
+    E=3*W*H
+    if not b: fail("empty payload")
+    if b[:4]!=bytes([0x28,0xB5,0x2F,0xFD]): fail("payload is not a zstd frame (bad magic number)")
+    fcs=Z.ZSTD_getFrameContentSize(b, len(b))
+    if fcs==(1<<64)-2: fail("payload does not start with a valid zstd frame header")
+    if fcs==(1<<64)-1: fail("zstd frame does not declare its content size")
+    if fcs!=E: fail("zstd frame declares %d bytes, expected %d (%dx%d x 3)" % (fcs, E, W, H))
+    n=Z.ZSTD_findFrameCompressedSize(b, len(b))
+    if Z.ZSTD_isError(n): fail("malformed or truncated zstd frame (%s)" % Z.ZSTD_getErrorName(n).decode())
+    if n!=len(b): fail("zstd frame is %d bytes but the payload is %d (exactly one frame expected)" % (n, len(b)))
+    out=ctypes.create_string_buffer(max(E,1))
+    r=Z.ZSTD_decompress(out, E, b, len(b))
+    if Z.ZSTD_isError(r): fail("zstd decompression failed (%s)" % Z.ZSTD_getErrorName(r).decode())
+    if r!=E: fail("zstd frame decompressed to %d bytes, expected %d" % (r, E))
+    return out.raw[:E]
 def crc32(b):
     c = 0xFFFFFFFF
     for x in b:
@@ -117,7 +139,7 @@ def coded_params(data, pc, hist, T, T2):           # 4.10.2 -> projective[0 .. p
             if A.error: fail(A.error)
             v.append(hist.predict(s,c,T,T2)+res*(1<<sh[k]))
         P=(v[:9],v[9:])
-        if not proj_ok(P): fail("coded projective params out of range")
+        if not proj_ok(P): fail("a decoded coefficient is out of range")
         out.append(P)
     if not A.finish(): fail(A.error)
     return out
@@ -125,7 +147,9 @@ def coded_params(data, pc, hist, T, T2):           # 4.10.2 -> projective[0 .. p
 def scan(d):
     assert d[:8]==bytes([0x8A,77,77,86,13,10,26,10]) and d[8] in (1,2) and d[10]==0 and d[11]==0
     pos=12; hdr=None; nodes={}; faces={}; frames={}; patches={}; recs=[]; idx=None; end=None; geoms={}
+    node_off={}; geom_off={}    # chunk offsets (3.2): predicted keyframes compare them (5.6.3)
     hist={}     # face_id -> ParamHistory (4.10.1), in stream order
+    residuals={}; hpc={}        # frame_index -> (offset, RESD payload) (3.7.2); hole_patch_count (3.7)
     while pos < len(d):
         assert len(d)-pos >= 12
         size=struct.unpack("<I", d[pos:pos+4])[0]; typ=d[pos+4:pos+8]
@@ -145,34 +169,69 @@ def scan(d):
             i=r.u32(); t = nodes if typ==b"NODE" else faces
             assert i < (hdr["node_count"] if typ==b"NODE" else hdr["face_count"]) and i not in t
             t[i]=pay; recs.append((typ,off))
+            if typ==b"NODE": node_off[i]=off
         elif typ==b"GEOM":      # version 2.0 (3.3, 3.9): after the NODE of its node, one per node
             assert d[8]==2; i=r.u32(); assert i < hdr["node_count"] and i in nodes and i not in geoms
-            geoms[i]=pay; recs.append((typ,off))
+            geoms[i]=pay; recs.append((typ,off)); geom_off[i]=off
         elif typ==b"PTCH":
             fi=r.u32(); assert fi < hdr["frame_count"] and fi not in frames and fi not in patches
             patches[fi]=pay; recs.append((typ,off))
-        elif typ==b"FRAM":
+        elif typ==b"RESD":      # version 2.2 (3.3, 3.7.2, 3.9): before its frame's FRAM, one per frame
+            def rfail(msg): raise Exception("RESD chunk at offset %d: %s" % (off, msg))
+            if d[8]!=VERSION_MAJOR_GEOMETRY: rfail("a frame residual needs a version 2 stream")
+            fi=struct.unpack_from("<I",pay)[0] if size>=4 else None    # shorter: reported as frame_index 0
+            if fi is None or fi >= hdr["frame_count"]: rfail("frame_index %d is outside the header's count" % (fi or 0))
+            if fi in frames: rfail("comes after the record of frame %d" % fi)
+            if fi in residuals: rfail("frame %d has two" % fi)
+            residuals[fi]=(off,pay); recs.append((typ,off))
+        elif typ==b"FRAM":      # frame(): the checks of 3.7 in their order, with the reference messages
+            def ffail(msg, f=None):
+                raise Exception("FRAM chunk at offset %d%s: %s" % (off, "" if f is None else " (frame %d)" % f, msg))
+            if size < 18: ffail("wrong size for a frame record")
             fi=r.u32(); ft=r.u8(); ref=r.u32(); tt=r.u32(); t2=r.u32(); b=r.u8()
-            coded=b>>7; pc=b&127; assert pc<=3                  # params_coded: bit 7 (3.7, 2.1)
+            coded=b>>7; pc=b&127                                # params_coded: bit 7 (3.7, 2.1)
+            if pc>3: ffail("projective_param_count exceeds 3")
             if coded:
-                assert d[8]==2, "coded projective params need a version 2 stream"
-                assert pc>0, "coded projective params with projective_param_count 0"
-                n=r.u32(); assert r.left()==n+4, "wrong size for a frame record"
+                if d[8]!=2: ffail("coded projective params need a version 2 stream")
+                if pc==0: ffail("coded projective params but projective_param_count is 0")
+                if r.left()<4: ffail("wrong size for a frame record")
+                n=r.u32()
+                if r.left()!=n+4: ffail("wrong size for a frame record")
                 cpd=r.take(n); pp=None                      # coded_params_size, coded_params()
-            else: pp=[read_proj(r) for _ in range(pc)]
-            hp=r.u32(); assert r.left()==0, "wrong size for a frame record"
-            assert fi < hdr["frame_count"] and fi not in frames and ft<=1 and hp<=1
-            assert (hp==1) == (fi in patches) and not (hp==1 and ft==0)
-            if ft==0: assert ref in nodes and tt==0 and t2==0 and pc==0
-            else: assert ref in faces and tt+t2<=65536
+            else:
+                pp=[]
+                for _ in range(pc):
+                    if r.left()<96: ffail("projective params out of range")
+                    P=(list(struct.unpack("<9q", r.take(72))), list(struct.unpack("<3q", r.take(24))))
+                    if not proj_ok(P): ffail("projective params out of range")
+                    pp.append(P)
+            if r.left()!=4: ffail("wrong size for a frame record")
+            hp=r.u32()
+            if fi >= hdr["frame_count"]: ffail("frame_index out of range", fi)
+            if fi in frames: ffail("frame appears twice", fi)
+            if ft>1: ffail("unknown frame_type %d" % ft, fi)
+            if hp>3: ffail("hole_patch_count must be at most 3", fi)
+            if hp&1 and fi not in patches: ffail("hole_patch_count is 1 but no PTCH precedes it", fi)
+            if not hp&1 and fi in patches: ffail("a PTCH precedes it but hole_patch_count is 0", fi)
+            if hp&2 and fi not in residuals: ffail("hole_patch_count has bit 1 set but no RESD precedes it", fi)
+            if not hp&2 and fi in residuals: ffail("a RESD precedes it but bit 1 of hole_patch_count is 0", fi)
+            if ft==0 and hp&1: ffail("a node frame has no hole patch", fi)
+            if ft==0 and hp&2: ffail("a node frame has no residual", fi)
+            if ft==0:
+                if ref not in nodes: ffail("names node %d, which has not been sent" % ref, fi)
+                if tt or t2 or pc: ffail("a node frame carries no t or params", fi)
+            else:
+                if ref not in faces: ffail("names face %d, which has not been sent" % ref, fi)
+                if tt+t2>65536: ffail("t + t2 = %d exceeds 65536" % (tt+t2), fi)
             if ft==1 and pc>0:                                  # 4.10: history, prediction, record
                 if ref not in hist: hist[ref]=ParamHistory(face_endpoints(faces[ref]))
                 h=hist[ref]; fits=h.fits(pc)
                 if coded:
-                    assert fits, "coded projective params need a face with endpoint params for each source"
-                    pp=coded_params(cpd,pc,h,tt,t2)
+                    if not fits: ffail("coded projective params need a face with endpoint params for each source", fi)
+                    try: pp=coded_params(cpd,pc,h,tt,t2)
+                    except Exception as x: ffail(str(x).replace("FRAM: ","",1), fi)
                 if fits: h.record(pp,tt,t2)                 # sent whole or coded (4.10.1)
-            frames[fi]=(ft,ref,tt,pp,t2); recs.append((typ,off))
+            frames[fi]=(ft,ref,tt,pp,t2); hpc[fi]=hp; recs.append((typ,off))
         elif typ==b"INDX":
             assert idx is None; idx=(off,pay)
         elif typ==b"SEND":
@@ -185,7 +244,8 @@ def scan(d):
         for (typ,off) in recs:
             assert r.take(4)==typ; r.u32(); assert r.u64()==off
     else: assert end==0
-    hdr["geoms"]=geoms
+    hdr["geoms"]=geoms; hdr["node_off"]=node_off; hdr["geom_off"]=geom_off; hdr["version_major"]=d[8]
+    hdr["residuals"]=residuals; hdr["hole_patch_count"]=hpc
     return hdr,nodes,faces,frames,patches
 
 def med(P,W,i,j):
@@ -196,14 +256,29 @@ def med(P,W,i,j):
     if c>=hi: return lo
     if c<=lo: return hi
     return a+b-c
-def decode_node(pay,W,H,alpha=0):
-    r=R(pay); r.u32(); r.u32(); r.take(32+96); r.s32(); r.s32(); codec=r.u8(); n=r.u32()
-    assert (r.left()>=n if alpha else r.left()==n) and codec in (0,1)
-    img=decode_image(codec, r, n, W, H)
-    if not alpha: return img, None
-    an=r.u32(); assert r.left()==an; row=(W+7)//8   # alpha_mask: rows of bits, MSB first (5.8.1)
-    bits=unzstd(r.take(an), row*H)
-    return img, [255 if bits[y*row+x//8]>>(7-x%8)&1 else 0 for y in range(H) for x in range(W)]
+def parse_node(pay,alpha=0):    # node() of 3.5 -> (keyframe_codec, payload, alpha_mask or None)
+    r=R(pay)
+    if r.left() < 149: raise Exception("NODE: truncated node header")
+    r.u32(); r.u32(); r.take(32+96); r.s32(); r.s32(); codec=r.u8(); n=r.u32()
+    if (r.left()<n+4 if alpha else r.left()!=n): raise Exception("keyframe payload size is wrong")
+    payload=r.take(n); am=None
+    if alpha:
+        an=r.u32()
+        if r.left()!=an: raise Exception("alpha mask size is wrong")
+        am=r.take(an)
+    if codec > 2: raise Exception("unknown keyframe_codec %d" % codec)
+    return codec, payload, am
+def decode_alpha_mask(am,W,H):  # alpha_mask: rows of bits, MSB first (5.8.1)
+    row=(W+7)//8; bits=unzstd(am, row*H)
+    return [255 if bits[y*row+x//8]>>(7-x%8)&1 else 0 for y in range(H) for x in range(W)]
+def decode_keyframe(codec,payload,W,H):         # 5.6: codecs 0 and 1 only
+    if codec not in (0,1): raise Exception("unknown keyframe codec %d" % codec)
+    if not payload: raise Exception("lossless keyframe: empty payload" if codec==0 else "AV1 keyframe: empty payload")
+    return decode_image(codec, R(payload), len(payload), W, H)
+def decode_node(pay,W,H,alpha=0):               # an intra keyframe and its alpha mask
+    codec,payload,am=parse_node(pay,alpha)
+    img=decode_keyframe(codec,payload,W,H)
+    return img, (decode_alpha_mask(am,W,H) if alpha else None)
 def decode_image(codec,r,n,W,H):
     if codec==1:
         import subprocess, tempfile
@@ -217,7 +292,7 @@ def decode_image(codec,r,n,W,H):
             y=yuv[p]; cg=yuv[W*H+p]-128; co=yuv[2*W*H+p]-128; t=y-cg
             out.append((c8(t+co), c8(y+cg), c8(t-co)))
         return out
-    res=unzstd(r.take(n), 3*W*H)
+    res=unzstd_keyframe(r.take(n), W, H)
     planes=[]
     for k in range(3):
         P=bytearray(res[k*W*H:(k+1)*W*H])
@@ -616,6 +691,83 @@ def synth_planar(face,blocks,srcs,T,W,H,exact,T2=0,alpha=0):   # blocks[s]: sour
     if unc and not alpha: fill(out,Cov,Lab,W,H)     # streams with alpha: no fill (5.8)
     return out, Cov
 
+# ---- Version 2.2: predicted keyframes (5.6.3) ----
+PREDICTED_HEADER_SIZE=101; MAX_PREDICTION_DEPTH=64; VERSION_MAJOR_GEOMETRY=2
+def parse_predicted(payload):   # predicted_keyframe() -> (ref_node_id, ref_params, residual_codec, residual)
+    if len(payload) < PREDICTED_HEADER_SIZE: raise Exception("predicted keyframe: payload is truncated")
+    r=R(payload); ref=r.u32()
+    m=list(struct.unpack("<9q", r.take(72))); e=list(struct.unpack("<3q", r.take(24)))
+    rc=r.u8()
+    return ref,(m,e),rc,payload[PREDICTED_HEADER_SIZE:]
+def predict_keyframe(ref_img,blocks,P,W,H):     # a one-source planar face: bilinear, Weight 256, holes filled
+    if not blocks: return list(ref_img)
+    pk,pad=packed_sources(ref_img,W,H)
+    N=W*H; rgb=[0]*N; lab=[0]*N; cov=[0]*N
+    for B in blocks: draw_planar(B,P,1,W,H,pk,pad,rgb,lab,cov)
+    out,Cov,Lab,unc=resolve_packed(1,[rgb],[lab],[cov],[256],N)
+    out=[(p&255,(p>>20)&255,(p>>40)&255) for p in out]
+    if unc: fill(out,Cov,Lab,W,H)                 # also in a stream with alpha (5.6.3)
+    return out
+def add_residual(Pimg,D,rc):
+    if rc==0: return [((p[0]+d[0])&255,(p[1]+d[1])&255,(p[2]+d[2])&255) for p,d in zip(Pimg,D)]
+    c8=lambda v: 0 if v<0 else (255 if v>255 else v)
+    return [(c8(p[0]+d[0]-128),c8(p[1]+d[1]-128),c8(p[2]+d[2]-128)) for p,d in zip(Pimg,D)]
+class Keyframes:        # decode_node_at() of 5 with a cache of (keyframe, depth); geometry(i): 4.8 blocks
+    def __init__(s,hdr,nodes,geometry=None):
+        s.hdr=hdr; s.nodes=nodes; s.W=hdr["width"]; s.H=hdr["height"]; s.alpha=hdr["alpha"]
+        s.cache={}; s.parsed={}; s.masks={}
+        s.geometry=geometry or (lambda i: decode_geometry(hdr["geoms"][i],s.W,s.H))
+    def where(s,i): return "NODE #%d at offset %d: " % (i, s.hdr["node_off"][i])
+    def parse(s,i):
+        if i not in s.parsed:
+            try: s.parsed[i]=parse_node(s.nodes[i],s.alpha)
+            except Exception as x: raise Exception(s.where(i)+str(x))
+        return s.parsed[i]
+    def rgb(s,i): return s.decode_at(i,0)[0]
+    def mask(s,i):      # the node's own alpha mask (5.8.1); None without alpha
+        if not s.alpha: return None
+        if i not in s.masks:
+            try: s.masks[i]=decode_alpha_mask(s.parse(i)[2],s.W,s.H)
+            except Exception as x: raise Exception(s.where(i)+"alpha mask: "+str(x))
+        return s.masks[i]
+    def decode_at(s,i,depth):   # -> (image, depth of the keyframe: 0 intra, reference's + 1 predicted)
+        codec,payload,_=s.parse(i)
+        if i in s.cache:
+            img,d=s.cache[i]
+            # Decoding uncached would meet the predicted keyframes of the chain at Depth .. Depth + d - 1
+            # and fail at the one reached at Depth MAX_PREDICTION_DEPTH (every other check passed before).
+            if depth+d > MAX_PREDICTION_DEPTH:     # name the node that fails uncached: the one at Depth 64
+                j=i
+                for _ in range(MAX_PREDICTION_DEPTH-depth): j=parse_predicted(s.parse(j)[1])[0]
+                raise Exception(s.where(j)+"predicted keyframe: more than %d predicted keyframes in a chain" % MAX_PREDICTION_DEPTH)
+            return img,d
+        if codec!=2:
+            try: img=decode_keyframe(codec,payload,s.W,s.H)
+            except Exception as x: raise Exception(s.where(i)+str(x))
+            d=0
+        else: img,d=s.decode_predicted(i,payload,depth)
+        s.cache[i]=(img,d)
+        return img,d
+    def decode_predicted(s,i,payload,depth):
+        def fail(msg): raise Exception(s.where(i)+"predicted keyframe: "+msg)
+        hdr=s.hdr
+        if len(payload) < PREDICTED_HEADER_SIZE: fail("payload is truncated")
+        ref,P,rc,residual=parse_predicted(payload)
+        if not proj_ok(P): fail("reference params out of range")
+        if rc > 1: fail("unknown residual codec %d" % rc)
+        if hdr["version_major"]!=VERSION_MAJOR_GEOMETRY: fail("needs a version 2 stream")
+        if ref >= hdr["node_count"]: fail("reference node %d does not exist" % ref)
+        if ref == i: fail("a node cannot reference itself")
+        here=hdr["node_off"][i]
+        if ref not in hdr["node_off"] or hdr["node_off"][ref] >= here: fail("reference node %d does not precede it" % ref)
+        if ref not in hdr["geom_off"] or hdr["geom_off"][ref] >= here: fail("reference node %d has no earlier geometry (GEOM)" % ref)
+        if depth == MAX_PREDICTION_DEPTH: fail("more than %d predicted keyframes in a chain" % MAX_PREDICTION_DEPTH)
+        ref_img,rd=s.decode_at(ref,depth+1)           # may itself be predicted
+        Pimg=predict_keyframe(ref_img,s.geometry(ref),P,s.W,s.H)
+        try: D=decode_keyframe(rc,residual,s.W,s.H)
+        except Exception as x: raise Exception(s.where(i)+"residual: "+str(x))
+        return add_residual(Pimg,D,rc),rd+1
+
 def apply_patch(pay,img,W,H):
     r=R(pay); r.u32(); tl=r.u8(); n=r.u32(); assert 3<=tl<=6
     side=1<<tl; across=(W+side-1)>>tl; total=across*((H+side-1)>>tl)
@@ -636,19 +788,38 @@ def apply_patch(pay,img,W,H):
                 out[(y0+y)*W+x0+x]=M[(my+y)*cols*side+mx+x]
     return out
 
-if __name__ == "__main__":   # (the test files import the functions above)
-    d=open(sys.argv[1],"rb").read()
+# ---- Version 2.2: frame residuals (3.7.2, 5.9) ----
+RESIDUAL_HEADER_SIZE=21
+def add_frame_residual(pay,off,fi,img,W,H):     # 5.9: the RESD payload added to a region of the picture
+    def fail(msg): raise Exception("RESD #%d at offset %d: %s" % (fi, off, msg))
+    if len(pay) < RESIDUAL_HEADER_SIZE: fail("residual header is truncated")
+    _,rx,ry,rw,rh,rc=struct.unpack_from("<IIIIIB", pay)
+    if rw < 1 or rh < 1 or rx+rw > W or ry+rh > H: fail("region is outside the frame")   # exact: no overflow
+    if rc > 1: fail("unknown residual codec %d" % rc)
+    try: D=decode_keyframe(rc,pay[RESIDUAL_HEADER_SIZE:],rw,rh)
+    except Exception as x: fail("residual: "+str(x))
+    out=list(img)
+    for j in range(rh):
+        base=(ry+j)*W+rx
+        out[base:base+rw]=add_residual(out[base:base+rw],D[j*rw:(j+1)*rw],rc)   # 5.6.3's arithmetic
+    return out
+
+def decode_frames(d, on_open=None):     # decode_frame() of 5 (and 5.8 with alpha) for f = 0 .. frame_count - 1
+    """Yields (f, picture, alpha plane or None); an error of the stream (scan) or of a frame raises."""
     hdr,nodes,faces,frames,patches=scan(d)
     W,H=hdr["width"],hdr["height"]
-    AL=hdr["alpha"]; cache={}
-    def node_img(i):
-        if i not in cache: cache[i]=decode_node(nodes[i],W,H,AL)
-        return cache[i]
+    AL=hdr["alpha"]
     gcache={}; pcache={}
     def geometry(i):
         assert i in hdr["geoms"], "node %d has no geometry (GEOM)" % i
-        if i not in gcache: gcache[i]=decode_geometry(hdr["geoms"][i],W,H)
+        if i not in gcache:
+            try: gcache[i]=decode_geometry(hdr["geoms"][i],W,H)
+            except Exception as x: raise Exception("GEOM #%d at offset %d: %s" % (i, hdr["geom_off"][i], str(x).replace("GEOM: ","",1)))
         return gcache[i]
+    K=Keyframes(hdr,nodes,geometry)
+    def node_img(i):    # the keyframe (5.6, 5.6.3) and, with alpha, its own mask (5.8.1)
+        assert i in nodes, "node %d has not been sent" % i
+        return K.rgb(i), K.mask(i)
     def packed_img(i):
         if i not in pcache: img=node_img(i)[0]; pcache[i]=(img,)+packed_sources(img,W,H)
         return pcache[i]
@@ -658,18 +829,36 @@ if __name__ == "__main__":   # (the test files import the functions above)
             img,Cov=synth_planar(face,blocks,[packed_img(n) for n in face["ids"]],T,W,H,pp,T2,AL)
         else: img,Cov=synth(face,[node_img(n)[0] for n in face["ids"]],T,W,H,pp,T2,AL)
         return img, (node_img(face["ids"][0])[1] if Cov is None else [255 if c else 0 for c in Cov])
-    def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
-        if not AL: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
-        return hashlib.md5(bytes(v for p,a in zip(img,A) for v in ((p[0],p[1],p[2],a) if a else (0,0,0,0)))).hexdigest()
+    if on_open: on_open(hdr,faces,view)
     for f in range(hdr["frame_count"]):
         ft,ref,T,pp,T2=frames[f]
         if ft==0: img,A=node_img(ref)
         else:
             face=parse_face(faces[ref],W,H,hdr["node_count"])
             img,A=view(face,T,pp,T2)
-            if f in patches: img=apply_patch(patches[f],img,W,H)
-        print(md5(img,A)+"  "+str(f))
+            hp=hdr["hole_patch_count"][f]
+            if hp&1: img=apply_patch(patches[f],img,W,H)                    # 5.7
+            if hp&2: img=add_frame_residual(hdr["residuals"][f][1],hdr["residuals"][f][0],f,img,W,H)  # 5.9
+        yield f,img,(A if AL else None)   # with alpha, RGB is cleared where A is 0 when it is output (5.8 item 3)
+def md5(img,A):   # with alpha: R, G, B, A per pixel, RGB 0 where A is 0 (5.5, 5.8)
+    if A is None: return hashlib.md5(bytes(v for p in img for v in p)).hexdigest()
+    return hashlib.md5(bytes(v for p,a in zip(img,A) for v in ((p[0],p[1],p[2],a) if a else (0,0,0,0)))).hexdigest()
+
+if __name__ == "__main__":   # (the test files import the functions above)
+    d=open(sys.argv[1],"rb").read()
+    opened={}
+    def on_open(hdr,faces,view): opened.update(hdr=hdr,faces=faces,view=view)
+    f=-1
+    try:
+        for f,img,A in decode_frames(d,on_open):
+            print(md5(img,A)+"  "+str(f))
+    except Exception as x:      # at open, or the frame fails (8.2 item 4): no picture; stop here
+        if os.environ.get("MMDEC_TRACE"): raise
+        sys.stdout.flush()
+        if opened: print("frame %d: error: %s" % (f+1, x), file=sys.stderr)
+        else: print("error: %s" % x, file=sys.stderr)
+        sys.exit(1)
     if len(sys.argv) > 3:
-        fid=int(sys.argv[2]); T=int(sys.argv[3])
-        face=parse_face(faces[fid],W,H,hdr["node_count"])
-        print("VIEW "+md5(*view(face,T,[],0)))
+        hdr=opened["hdr"]; fid=int(sys.argv[2]); T=int(sys.argv[3])
+        face=parse_face(opened["faces"][fid],hdr["width"],hdr["height"],hdr["node_count"])
+        print("VIEW "+md5(*opened["view"](face,T,[],0)))

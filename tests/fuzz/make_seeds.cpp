@@ -6,8 +6,11 @@
 // and every such face with its endpoints at t = 1/3 (fuzz_synthesize); and
 // every GEOM payload of a frame of at most 64 x 64 behind the params of a
 // view that draws it, and the same geometry as the harness's plain blocks
-// (fuzz_geometry).
-//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...
+// (fuzz_geometry); and every predicted keyframe's payload (keyframe_codec 2)
+// of a frame of at most 64 x 64, also with its lossless residual's planes in
+// the clear (fuzz_predicted_keyframe), whose residuals also seed
+// fuzz_keyframe.
+//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR STREAM...
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,7 @@
 
 #include "fuzz_util.h"
 #include "mm/bitstream/byte_io.h"
+#include "mm/bitstream/predicted_keyframe.h"
 
 namespace {
 
@@ -142,20 +146,30 @@ void write_geometry_seeds(const fs::path& dir, const std::string& stem, const mm
   }
 }
 
+// fuzz_predicted_keyframe's parameter bytes (as fuzz_predicted_keyframe.cpp
+// reads them): width - 1, height - 1 (up to 64 each), flags (bit 0 plain).
+constexpr std::uint32_t kPredictedMaxSide = 64;
+std::vector<std::uint8_t> predicted_prefix(std::uint32_t width, std::uint32_t height, bool plain) {
+  return {std::uint8_t(width - 1), std::uint8_t(height - 1), std::uint8_t(plain ? 1 : 0)};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 5) {
-    std::fprintf(stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR STREAM...\n",
-                 argv[0]);
+  if (argc < 6) {
+    std::fprintf(
+        stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR STREAM...\n",
+        argv[0]);
     return 2;
   }
-  const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3], geometries = argv[4];
+  const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3], geometries = argv[4],
+                 predicted = argv[5];
   fs::create_directories(keyframes);
   fs::create_directories(block_lists);
   fs::create_directories(views);
   fs::create_directories(geometries);
-  for (int i = 5; i < argc; ++i) {
+  fs::create_directories(predicted);
+  for (int i = 6; i < argc; ++i) {
     std::ifstream in(argv[i], std::ios::binary);
     const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
                                           std::istreambuf_iterator<char>()};
@@ -171,11 +185,33 @@ int main(int argc, char** argv) {
           !mm::bs::read_node(map.nodes[id], node, error))
         continue;
       std::vector<std::uint8_t> prefix(mm::fuzz::KeyframeParams::kSize);
-      mm::fuzz::KeyframeParams{node.keyframe_codec, int(h.width), int(h.height)}.write(prefix.data());
-      write(keyframes / (stem + "_node" + std::to_string(id)), prefix, node.payload.data(),
-            node.payload.size());
-      if (node.keyframe_codec != 0) continue;
-      const std::vector<std::uint8_t> residuals = unzstd(node.payload.data(), node.payload.size());
+      const std::string name = stem + "_node" + std::to_string(id);
+      // A predicted keyframe: its payload for fuzz_predicted_keyframe, its
+      // residual (a keyframe of codec 0 or 1) for fuzz_keyframe.
+      const std::uint8_t* payload = node.payload.data();
+      std::size_t payload_size = node.payload.size();
+      std::uint8_t codec = node.keyframe_codec;
+      if (codec == mm::bs::kKeyframePredicted) {
+        mm::bs::PredictedKeyframe k;
+        if (!mm::bs::read_predicted_keyframe(payload, payload_size, k, error)) continue;
+        if (h.width <= kPredictedMaxSide && h.height <= kPredictedMaxSide) {
+          write(predicted / name, predicted_prefix(h.width, h.height, false), payload, payload_size);
+          if (k.residual_codec == 0) {
+            std::vector<std::uint8_t> plain(payload, payload + mm::bs::kPredictedHeaderSize);
+            const std::vector<std::uint8_t> planes = unzstd(k.residual, k.residual_size);
+            plain.insert(plain.end(), planes.begin(), planes.end());
+            write(predicted / (name + "_plain"), predicted_prefix(h.width, h.height, true), plain.data(),
+                  plain.size());
+          }
+        }
+        payload = k.residual;
+        payload_size = k.residual_size;
+        codec = k.residual_codec;
+      }
+      mm::fuzz::KeyframeParams{codec, int(h.width), int(h.height)}.write(prefix.data());
+      write(keyframes / name, prefix, payload, payload_size);
+      if (codec != 0) continue;
+      const std::vector<std::uint8_t> residuals = unzstd(payload, payload_size);
       mm::fuzz::KeyframeParams{0, int(h.width), int(h.height), true}.write(prefix.data());
       write(keyframes / (stem + "_node" + std::to_string(id) + "_plain"), prefix, residuals.data(),
             residuals.size());
