@@ -47,3 +47,11 @@ find_package(benchmark REQUIRED)
 add_executable(mm_kernels_bench kernels_bench.cpp)
 target_link_libraries(mm_kernels_bench PRIVATE mm_core benchmark::benchmark)
 mm_project_warnings(mm_kernels_bench)
+
+# Bitstream 2.2's corrections at decode time: an intra and a predicted
+# keyframe, an in-between with and without its frame residual, against the floor.
+add_executable(mm_corrections_bench corrections_bench.cpp mmbench_measure.cpp mmbench_peers.cpp)
+target_include_directories(mm_corrections_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(mm_corrections_bench PRIVATE mm_bench_common mm_analysis_reference mm_encoder mm_decoder
+  mm_scene opencv_photo opencv_rgbd CLI11::CLI11)
+mm_project_warnings(mm_corrections_bench)
