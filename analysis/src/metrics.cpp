@@ -149,6 +149,16 @@ double PsnrAccumulator::mean_of_frame_psnr() const {
   return frames_ == 0 ? kNaN : frame_psnr_sum_ / double(frames_);
 }
 
+double squared_error(const RgbImage& a, const RgbImage& b) {
+  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("squared_error: sizes differ");
+  double s = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    const double d = double(a.pixels[i]) - double(b.pixels[i]);
+    s += d * d;
+  }
+  return s;
+}
+
 QualitySteadiness quality_steadiness(const std::vector<double>& frame_psnr) {
   std::vector<std::size_t> finite;  // indices of the frames that count
   for (std::size_t i = 0; i < frame_psnr.size(); ++i)

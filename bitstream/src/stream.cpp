@@ -432,27 +432,11 @@ bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, st
     if (geometries_.contains(id)) return error = where + ": node " + std::to_string(id) + " has two", false;
     geometries_.emplace(id, c);
   } else if (type_is(c, "PTCH")) {
-    const std::uint32_t frame = pr.u32();
-    if (!pr.ok() || frame >= header_.frame_count)
-      return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
-             false;
-    if (frames_.contains(frame))
-      return error = where + ": comes after the record of frame " + std::to_string(frame), false;
-    if (patches_.contains(frame))
-      return error = where + ": frame " + std::to_string(frame) + " has two", false;
-    patches_.emplace(frame, c);
+    if (!add_correction(c, pr.u32(), pr.ok(), where, patches_, error)) return false;
   } else if (type_is(c, "RESD")) {
     if (version_major_ < kVersionMajorGeometry)
       return error = where + ": a frame residual needs a version 2 stream", false;
-    const std::uint32_t frame = pr.u32();
-    if (!pr.ok() || frame >= header_.frame_count)
-      return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count",
-             false;
-    if (frames_.contains(frame))
-      return error = where + ": comes after the record of frame " + std::to_string(frame), false;
-    if (residuals_.contains(frame))
-      return error = where + ": frame " + std::to_string(frame) + " has two", false;
-    residuals_.emplace(frame, c);
+    if (!add_correction(c, pr.u32(), pr.ok(), where, residuals_, error)) return false;
   } else if (type_is(c, "FRAM")) {
     if (!add_frame(c, where, error)) return false;
   } else if (type_is(c, "INDX")) {
@@ -471,6 +455,18 @@ bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, st
     return true;  // lowercase first letter: ancillary, skipped
   }
   records_.push_back({c.type, c.offset});
+  return true;
+}
+
+bool StreamScanner::add_correction(const ChunkRef& c, std::uint32_t frame, bool read,
+                                   const std::string& where,
+                                   std::unordered_map<std::uint32_t, ChunkRef>& table, std::string& error) {
+  if (!read || frame >= header_.frame_count)
+    return error = where + ": frame_index " + std::to_string(frame) + " is outside the header's count", false;
+  if (frames_.contains(frame))
+    return error = where + ": comes after the record of frame " + std::to_string(frame), false;
+  if (table.contains(frame)) return error = where + ": frame " + std::to_string(frame) + " has two", false;
+  table.emplace(frame, c);
   return true;
 }
 

@@ -4,20 +4,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "mm/analysis/metrics.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/predicted_keyframe.h"
 
 namespace mm::enc {
 namespace {
-
-double sse(const RgbImage& a, const RgbImage& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    const double d = double(a.pixels[i]) - double(b.pixels[i]);
-    s += d * d;
-  }
-  return s;
-}
 
 // Qualities tried: the keyframes' and two coarser steps, since a residual
 // over a good prediction pays best at a lower quality than the keyframes.
@@ -30,7 +22,7 @@ std::optional<bs::FrameResidual> choose_frame_residual(std::uint32_t frame_index
                                                        const KeyframeSettings& settings, double lambda,
                                                        FrameResidualDecision& decision) {
   decision = FrameResidualDecision{};
-  decision.sse_before = decision.sse_after = sse(decoded, truth);
+  decision.sse_before = decision.sse_after = analysis::squared_error(decoded, truth);
   if (settings.lossless || decision.sse_before == 0) return std::nullopt;
   const RgbImage residual_image = core::keyframe_residual(truth, decoded, core::kKeyframeAv1);
   std::optional<bs::FrameResidual> best;
@@ -51,7 +43,7 @@ std::optional<bs::FrameResidual> choose_frame_residual(std::uint32_t frame_index
     if (!core::add_frame_residual(r, corrected, error))
       throw std::runtime_error("frame " + std::to_string(frame_index) +
                                ": residual does not decode: " + error);
-    const double after = sse(corrected, truth);
+    const double after = analysis::squared_error(corrected, truth);
     const double bytes = double(bs::kResidualHeaderSize + 12 + r.payload.size());  // the whole chunk
     const double cost = after + lambda * 8.0 * bytes;
     if (cost < best_cost) {

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mm/analysis/metrics.h"
 #include "mm/bitstream/predicted_keyframe.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/predicted_keyframe.h"
@@ -11,15 +12,6 @@ namespace mm::enc {
 namespace {
 
 constexpr std::size_t kKept = 3;
-
-double sse(const RgbImage& a, const RgbImage& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    const double d = double(a.pixels[i]) - double(b.pixels[i]);
-    s += d * d;
-  }
-  return s;
-}
 
 RgbImage decode_intra(const EncodedKeyframe& k, int width, int height) {
   RgbImage out;
@@ -80,7 +72,7 @@ KeyframeChoice choose_keyframe_coding(const KeyframeCandidate& candidate, const 
     throw std::runtime_error("predicted keyframe does not decode: " + error);
   const auto cost = [&](const KeyframeChoice& c) {
     const double bits = 8.0 * double(c.coded.payload.size());
-    return settings.lossless ? bits : sse(c.decoded, truth) + lambda * bits;
+    return settings.lossless ? bits : analysis::squared_error(c.decoded, truth) + lambda * bits;
   };
   return cost(predicted) < cost(intra) ? std::move(predicted) : std::move(intra);
 }

@@ -10,6 +10,7 @@
 #include "hole_patch_encoder.h"
 #include "keyframe_chain.h"
 #include "keyframe_planner.h"
+#include "mm/analysis/metrics.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
@@ -57,15 +58,6 @@ void extend_object_colour(RgbImage& color, const std::vector<std::uint8_t>& mask
       }
     known = next;
   }
-}
-
-double image_sse(const RgbImage& a, const RgbImage& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    const double d = double(a.pixels[i]) - double(b.pixels[i]);
-    s += d * d;
-  }
-  return s;
 }
 
 // The keyframe exchange rate between squared error and bits, measured on
@@ -117,7 +109,7 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
       candidate.reference_params = plan.arcs[k - 1].face.endpoints[0][1];
     }
     KeyframeChoice choice = choose_keyframe_coding(candidate, settings, lambda, scratch);
-    frame_sse[keys[k]] = image_sse(choice.decoded, color);
+    frame_sse[keys[k]] = analysis::squared_error(choice.decoded, color);
     depth = choice.predicted ? depth + 1 : 0;
     stats.predicted_keyframes += choice.predicted;
     stats.bytes_intra_equivalent += choice.intra_bytes;
@@ -285,7 +277,7 @@ void tail_sse(const FrameSource& source, const KeyframePlan& plan,
   DepthImage depth;
   for (std::size_t f = plan.keys.back() + 1; f < source.frame_count; ++f) {
     source.load(f, truth, depth);
-    frame_sse[f] = image_sse(last, truth);
+    frame_sse[f] = analysis::squared_error(last, truth);
   }
 }
 
@@ -356,7 +348,7 @@ Corrections plan_corrections(const FrameSource& source, const SequenceSettings& 
         stats.residual_frames += c.residual.has_value();
         frame_sse[f] = decision.sse_after;
       } else {
-        frame_sse[f] = image_sse(out, truth);
+        frame_sse[f] = analysis::squared_error(out, truth);
       }
       if (done) done(f);
     }

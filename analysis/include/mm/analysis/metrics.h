@@ -56,6 +56,10 @@ struct PsnrAccumulator {
   double frame_psnr_sum_ = 0;
 };
 
+// The squared error summed over every sample of two images of one size: what
+// rate-distortion choices compare (PSNR is a function of it).
+double squared_error(const RgbImage& a, const RgbImage& b);
+
 // How even a sequence's quality is over time, from its frames' PSNR in frame
 // order (finite values; an exact frame's +infinity is left out). A keyframe
 // at 41 dB between in-betweens at 27 dB pulses on screen even when the mean

@@ -161,6 +161,10 @@ class StreamScanner {
   }
   bool add_header(const ChunkRef& c, const std::string& where, std::string& error);
   bool add_frame(const ChunkRef& c, const std::string& where, std::string& error);
+  // A PTCH or RESD chunk of `frame` (`read`: its frame_index was there),
+  // before that frame's record and the only one of its kind.
+  bool add_correction(const ChunkRef& c, std::uint32_t frame, bool read, const std::string& where,
+                      std::unordered_map<std::uint32_t, ChunkRef>& table, std::string& error);
   // Decodes a face frame's coded params and adds the frame to its face's
   // param history.
   bool frame_params(FrameRecord& f, const std::uint8_t* coded, std::uint32_t coded_size,
