@@ -13,6 +13,11 @@
 # node's keyframe drawn through the reference's geometry (one-source planar synthesis, bilinear,
 # holes filled) plus a residual coded by codec 0 or 1; Keyframes.decode_at() follows the chain
 # of references (at most 64 predicted keyframes) and caches each keyframe with its depth.
+# Version 2.2 also has frame residuals (RESD, 3.7.2): scan() checks the chunk (3.9) and both bits of
+# hole_patch_count (3.7) with the reference messages; add_frame_residual() (5.9) adds the residual,
+# an image of the region's size coded by codec 0 (mod 256) or 1 (Clip3 of P + D - 128), after the
+# hole patch; decode_frames() is decode_frame() of 5 for every frame (RGB cleared where alpha is 0
+# only when output, 5.8). Errors print "error: MSG" (at open) or "frame F: error: MSG".
 import ctypes, hashlib, os, struct, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mmdec_arith import ArithDecoder, Ctx, SeCtx
