@@ -431,12 +431,13 @@ bool StreamScanner::add_chunk(const std::uint8_t* data, std::uint64_t offset, st
       return error = where + ": comes before the NODE of node " + std::to_string(id), false;
     if (geometries_.contains(id)) return error = where + ": node " + std::to_string(id) + " has two", false;
     geometries_.emplace(id, c);
-  } else if (type_is(c, "PTCH")) {
-    if (!add_correction(c, pr.u32(), pr.ok(), where, patches_, error)) return false;
-  } else if (type_is(c, "RESD")) {
-    if (version_major_ < kVersionMajorGeometry)
+  } else if (type_is(c, "PTCH") || type_is(c, "RESD")) {
+    const bool residual = type_is(c, "RESD");
+    if (residual && version_major_ < kVersionMajorGeometry)
       return error = where + ": a frame residual needs a version 2 stream", false;
-    if (!add_correction(c, pr.u32(), pr.ok(), where, residuals_, error)) return false;
+    // Read before asking whether the read worked.
+    const std::uint32_t frame = pr.u32();
+    if (!add_correction(c, frame, pr.ok(), where, residual ? residuals_ : patches_, error)) return false;
   } else if (type_is(c, "FRAM")) {
     if (!add_frame(c, where, error)) return false;
   } else if (type_is(c, "INDX")) {
