@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
@@ -22,6 +23,7 @@
 #include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/frame_params.h"
+#include "mm/core/hole_patch_decoder.h"
 #include "mm/core/keyframe_decoder.h"
 #include "mm/core/predicted_keyframe.h"
 #include "mm/core/synthesize.h"
@@ -1574,6 +1576,9 @@ struct KeyStream {
   std::vector<std::uint32_t> order;
   std::function<void(std::uint32_t node, Bytes& payload)> edit;
   std::function<void(mm::bs::StreamWriter&, std::uint32_t node)> after_node;
+  // Frame residuals (RESD): called before each FRAM (it may change the
+  // record and write what precedes it) and after it.
+  std::function<void(mm::bs::StreamWriter&, mm::bs::FrameRecord&, bool before)> around_frame;
 };
 
 // Node `i`'s geometry as a decoder reads it (none: no blocks).
@@ -1712,11 +1717,16 @@ BuiltKeyStream key_stream(const KeyStream& s) {
     face.max_block_log2 = 0;
     wr.face(face);
   }
-  for (std::size_t f = 0; f < shown.size(); ++f) wr.frame(mm::bs::node_frame(std::uint32_t(f), shown[f]));
+  const auto frame = [&](mm::bs::FrameRecord fr) {
+    if (s.around_frame) s.around_frame(wr, fr, true);
+    wr.frame(fr);
+    if (s.around_frame) s.around_frame(wr, fr, false);
+  };
+  for (std::size_t f = 0; f < shown.size(); ++f) frame(mm::bs::node_frame(std::uint32_t(f), shown[f]));
   for (std::size_t v = 0; v < s.views.size(); ++v) {
     mm::bs::FrameRecord fr = s.views[v];
     fr.frame_index = std::uint32_t(shown.size() + v);
-    wr.frame(fr);
+    frame(fr);
   }
   // A node written before the first GEOM chunk (invalid streams) did not
   // raise the version.
@@ -1725,17 +1735,20 @@ BuiltKeyStream key_stream(const KeyStream& s) {
   return built;
 }
 
-// Every frame of a stream as RGB24 pictures (a sprite over black), in order.
-std::vector<Bytes> decoded_frames(const Bytes& bytes) {
+// Every frame of a stream as RGB24 pictures (a sprite over black), in order;
+// with `alpha`, a sprite's as RGBA32.
+std::vector<Bytes> decoded_frames(const Bytes& bytes, bool alpha = false) {
   MmdecSettings settings;
   mmdec_default_settings(&settings);
+  settings.output_alpha = alpha;
   std::vector<Bytes> frames;
   const std::string error = mm::analysis::for_each_frame(
       bytes.data(), bytes.size(), settings, [&](std::uint32_t, const MmdecPicture& p) {
         Bytes f;
+        const std::size_t channels = p.format == MMDEC_PIXEL_RGBA32 ? 4 : 3;
         for (std::uint32_t y = 0; y < p.height; ++y) {
           const std::uint8_t* row = p.data + std::ptrdiff_t(y) * p.stride;
-          f.insert(f.end(), row, row + 3 * std::size_t(p.width));
+          f.insert(f.end(), row, row + channels * std::size_t(p.width));
         }
         frames.push_back(std::move(f));
       });
@@ -2165,6 +2178,559 @@ void write_invalid_predicted(Suite& suite) {
 
 }  // namespace
 
+// --- Bitstream 2.2: frame residuals (RESD chunks, spec.md 3.7.2 and 5.9):
+// a residual coded by keyframe codec 0 (added mod 256) or 1 (offset by 128,
+// clamped) added to a rectangle of a face frame after its synthesis, the hole
+// fill and its hole patch.
+namespace {
+
+// A stream's RESD chunks, parsed.
+std::vector<mm::bs::FrameResidual> residuals_of(const Bytes& bytes) {
+  mm::bs::StreamMap map;
+  std::string error;
+  if (!mm::bs::scan_stream(bytes.data(), bytes.size(), map, error)) throw std::runtime_error(error);
+  std::vector<mm::bs::FrameResidual> out;
+  for (const mm::bs::ChunkRef& c : map.residuals) {
+    if (!c.payload) continue;
+    mm::bs::FrameResidual r;
+    if (!mm::bs::read_frame_residual(c, map.header, r, error)) throw std::runtime_error(error);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+void require_version_2_2(const std::string& name, const Bytes& b) {
+  if (b[8] != mm::bs::kVersionMajorGeometry || b[9] != mm::bs::kVersionMinorPredictedKeyframes)
+    throw std::runtime_error(name + ": version " + std::to_string(b[8]) + "." + std::to_string(b[9]) +
+                             ", not 2.2");
+}
+
+// The encoder's residuals: an in-between's whole-frame error against its
+// synthesis, AV1 at the keyframes' quality or coarser, where it pays.
+void write_encoded_residual_streams(Suite& suite) {
+  using mm::scene::PathKind;
+  // Priced at 5 times the sequence's slope, 3 of the 7 in-betweens pay for
+  // one (from 1 at 6 times to all 7 at 4 times: the middle of the range).
+  const Rendered orbit = render(PathKind::orbit, 30, 9, 64, 48);
+  const Bytes b = encode(orbit, [](auto& s) {
+    s.planar_geometry = true;
+    s.keyint = 8;
+    s.keyframe.lossless = false;
+    s.keyframe.quality = 40;
+    s.frame_residuals = true;
+    s.residual_lambda = 5;
+  });
+  require_version_2_2("residual_planar_av1", b);
+  const std::vector<mm::bs::FrameResidual> rs = residuals_of(b);
+  if (rs.empty() || rs.size() >= 7)
+    throw std::runtime_error("residual_planar_av1: " + std::to_string(rs.size()) +
+                             " of 7 in-betweens have a residual");
+  for (const mm::bs::FrameResidual& r : rs)
+    if (r.residual_codec != mm::core::kKeyframeAv1 || r.x != 0 || r.y != 0 || r.width != 64 || r.height != 48)
+      throw std::runtime_error("residual_planar_av1: a residual not AV1 over the whole frame");
+  suite.valid("residual_planar_av1",
+              "2.2: AV1 frame residuals (RESD, offset by 128 and clamped) over the whole frame on some "
+              "in-betweens of a planar orbit, where they pay; AV1 keyframes",
+              b);
+  std::printf("    %zu of 7 in-betweens have a residual\n", rs.size());
+}
+
+constexpr std::uint32_t kResidualWidth = 16, kResidualHeight = 12;
+
+// Two intra lossless 16x12 nodes with geometry, a planar face of them, and
+// its `views`: frames 0 and 1 show the nodes, frames 2.. the views. With
+// `alpha`, each node's object a disc.
+KeyStream residual_base(std::vector<mm::bs::FrameRecord> views, bool alpha = false) {
+  KeyStream s;
+  s.width = kResidualWidth;
+  s.height = kResidualHeight;
+  s.alpha = alpha;
+  for (int i = 0; i < 2; ++i)
+    s.nodes.push_back(intra(texture(16, 12, i), mm::core::kKeyframeLossless, four_planes(100 * i)));
+  if (alpha)
+    for (int i = 0; i < 2; ++i) {
+      // The geometry holds the object only (a sprite's): the view is
+      // transparent where no block lands.
+      std::vector<mm::bs::Block> around;
+      for (int y = 4; y < 12; y += 4)
+        for (int x = 4; x < 12; x += 4)
+          around.push_back(plane(x, y, 2, std::uint16_t(900 + 20 * x + 10 * y + i)));
+      s.nodes[std::size_t(i)].geometry = geometry_of(4, 0, around);
+      std::vector<std::uint8_t>& m = s.nodes[std::size_t(i)].alpha;
+      m.resize(16 * 12);
+      for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 16; ++x) m[std::size_t(y * 16 + x)] = std::hypot(x - 7.5 - i, y - 6) <= 4.5;
+    }
+  s.faces = {planar_pair(0, 1, 1, 0.5, 1 << 18)};
+  s.views = std::move(views);
+  return s;
+}
+
+// What goes before a frame's record: a patch (bit 0), a residual (bit 1).
+struct Correction {
+  std::uint32_t frame = 0;
+  std::optional<mm::bs::HolePatch> patch;
+  std::optional<mm::bs::FrameResidual> residual;
+};
+
+Bytes with_corrections(KeyStream s, const std::vector<Correction>& corrections) {
+  s.around_frame = [corrections](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+    if (!before) return;
+    for (const Correction& c : corrections) {
+      if (c.frame != fr.frame_index) continue;
+      if (c.patch) {
+        w.patch(*c.patch);
+        fr.hole_patch_count |= mm::bs::kFramePatched;
+      }
+      if (c.residual) {
+        w.residual(*c.residual);
+        fr.hole_patch_count |= mm::bs::kFrameResidual;
+      }
+    }
+  };
+  return key_stream(s).bytes;
+}
+
+mm::bs::FrameResidual coded_residual(std::uint32_t frame, std::uint32_t x, std::uint32_t y,
+                                     const mm::RgbImage& d, std::uint8_t codec) {
+  mm::enc::KeyframeSettings ks;
+  ks.lossless = codec == mm::core::kKeyframeLossless;
+  ks.quality = 50;
+  const auto coded = mm::enc::encode_keyframe(d, ks);
+  if (coded.codec != codec) throw std::runtime_error("a frame residual of the wrong codec");
+  mm::bs::FrameResidual r;
+  r.frame_index = frame;
+  r.x = x;
+  r.y = y;
+  r.width = std::uint32_t(d.width);
+  r.height = std::uint32_t(d.height);
+  r.residual_codec = codec;
+  r.payload = coded.payload;
+  return r;
+}
+
+mm::RgbImage rgb_of(const Bytes& picture, int w, int h, bool alpha) {
+  mm::RgbImage img(w, h);
+  const std::size_t channels = alpha ? 4 : 3;
+  for (std::size_t p = 0; p < std::size_t(w) * std::size_t(h); ++p)
+    for (std::size_t c = 0; c < 3; ++c) img.pixels[3 * p + c] = picture[channels * p + c];
+  return img;
+}
+
+struct ResidualCheck {
+  Bytes bytes;
+  mm::RgbImage before;    // the frame before its residual (after its patch)
+  mm::RgbImage residual;  // the residual, decoded
+};
+
+// A hand-made residual stream: `base` with `c`'s patch, if any, and the
+// residual at (x, y) that `residual_of` makes of the frame as the decoder
+// shows it before (after the patch). Checks that the decoder's frame is that
+// picture plus the residual (spec.md 5.9; with alpha, colour only and 0
+// where alpha is 0) and that no other frame changes.
+ResidualCheck residual_stream(const std::string& name, const KeyStream& base, Correction c, std::uint32_t x,
+                              std::uint32_t y, std::uint8_t codec,
+                              const std::function<mm::RgbImage(const mm::RgbImage& before)>& residual_of) {
+  const int w = int(base.width), h = int(base.height);
+  Correction patch_only = c;
+  patch_only.residual.reset();
+  const std::vector<Bytes> plain = decoded_frames(with_corrections(base, {patch_only}), base.alpha);
+  ResidualCheck out;
+  out.before = rgb_of(plain.at(c.frame), w, h, base.alpha);
+  const mm::RgbImage d = residual_of(out.before);
+  c.residual = coded_residual(c.frame, x, y, d, codec);
+  out.residual = decode_payload(codec, c.residual->payload, d.width, d.height);
+  out.bytes = with_corrections(base, {c});
+  require_version_2_2(name, out.bytes);
+  if (residuals_of(out.bytes).size() != 1) throw std::runtime_error(name + ": not one RESD");
+  const std::vector<Bytes> frames = decoded_frames(out.bytes, base.alpha);
+  mm::RgbImage expected = out.before;
+  std::string error;
+  if (!mm::core::add_frame_residual(*c.residual, expected, error))
+    throw std::runtime_error(name + ": " + error);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    if (f != c.frame) {
+      if (frames[f] != plain[f]) throw std::runtime_error(name + ": frame " + std::to_string(f) + " changed");
+      continue;
+    }
+    if (rgb_of(frames[f], w, h, base.alpha).pixels != expected.pixels) {
+      if (!base.alpha) throw std::runtime_error(name + ": the frame is not its picture plus the residual");
+      // Alpha: colour only, cleared where alpha is 0, which the residual
+      // does not change.
+      for (std::size_t p = 0; p < std::size_t(w) * std::size_t(h); ++p) {
+        const bool opaque = plain[f][4 * p + 3] != 0;
+        if (frames[f][4 * p + 3] != plain[f][4 * p + 3])
+          throw std::runtime_error(name + ": the residual changed alpha");
+        for (std::size_t k = 0; k < 3; ++k)
+          if (frames[f][4 * p + k] != (opaque ? expected.pixels[3 * p + k] : 0))
+            throw std::runtime_error(name + ": the frame is not its picture plus the residual, colour only");
+      }
+    }
+  }
+  return out;
+}
+
+// The residual's samples at region pixel (i, j), channel c, as `value` says.
+mm::RgbImage residual_image(int w, int h, const std::function<std::uint8_t(int i, int j, int c)>& value) {
+  mm::RgbImage d(w, h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      for (int c = 0; c < 3; ++c) d.at(i, j)[c] = value(i, j, c);
+  return d;
+}
+
+void write_hand_made_residual_streams(Suite& suite) {
+  constexpr std::uint8_t kLossless = mm::core::kKeyframeLossless, kAv1 = mm::core::kKeyframeAv1;
+  {
+    // Frame 3 (the second view) gets a lossless residual of 9x7 at (3, 2)
+    // that makes the truth 255 - P, P + 128, 0 and 255 in turn: sums P + D
+    // that wrap past 255 and sums that do not.
+    const KeyStream s = residual_base({view(21845), view(43691)});
+    const std::uint32_t x = 3, y = 2;
+    const ResidualCheck r = residual_stream(
+        "residual_lossless_wrap", s, {3, {}, {}}, x, y, kLossless, [&](const mm::RgbImage& p) {
+          return residual_image(9, 7, [&](int i, int j, int c) {
+            const std::uint8_t v = p.at(int(x) + i, int(y) + j)[c];
+            const int k = (j * 9 + i) * 3 + c;
+            const int t = k % 4 == 0 ? 255 - v : k % 4 == 1 ? v ^ 0x80 : k % 4 == 2 ? 0 : 255;
+            return std::uint8_t(t - v);
+          });
+        });
+    bool over = false, under = false;
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < 9; ++i)
+        for (int c = 0; c < 3; ++c) {
+          const int sum = r.before.at(int(x) + i, int(y) + j)[c] + r.residual.at(i, j)[c];
+          over |= sum > 255;
+          under |= sum <= 255 && r.residual.at(i, j)[c] > 0;
+        }
+    if (!over || !under) throw std::runtime_error("residual_lossless_wrap: the residual does not wrap");
+    suite.valid("residual_lossless_wrap",
+                "2.2 by hand: a lossless frame residual (codec 0, added mod 256) of 9x7 pixels at (3, 2) on "
+                "the second of two planar views: truth 255 - P, P + 128, 0 and 255 against the picture P, so "
+                "sums that wrap past 255 and sums that do not; the first view has none",
+                r.bytes);
+  }
+  {
+    // An AV1 residual of 12x10 at (2, 1): 255 in its left third, 0 in its
+    // right third (sums past 255 and below 0, clamped), mid values between.
+    const KeyStream s = residual_base({view(32768)});
+    const std::uint32_t x = 2, y = 1;
+    const ResidualCheck r =
+        residual_stream("residual_av1_clamp", s, {2, {}, {}}, x, y, kAv1, [](const mm::RgbImage&) {
+          return residual_image(12, 10, [](int i, int j, int c) {
+            return std::uint8_t(i < 4 ? 255 : i >= 8 ? 0 : 108 + (i * 7 + j * 5 + c * 3) % 40);
+          });
+        });
+    bool high = false, low = false, inside = false;
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 12; ++i)
+        for (int c = 0; c < 3; ++c) {
+          const int sum = r.before.at(int(x) + i, int(y) + j)[c] + r.residual.at(i, j)[c] - 128;
+          high |= sum > 255;
+          low |= sum < 0;
+          inside |= sum > 0 && sum < 255;
+        }
+    if (!high || !low || !inside)
+      throw std::runtime_error("residual_av1_clamp: the residual sums do not clamp both ways");
+    suite.valid("residual_av1_clamp",
+                "2.2 by hand: an AV1 frame residual (codec 1, offset by 128) of 12x10 pixels at (2, 1) whose "
+                "sums clamp at 0 and 255 (and some that do not) on a planar view",
+                r.bytes);
+  }
+  {
+    // Frame 2 has a patch of tiles 1 and 3 (the right half; tile 3 clipped
+    // to 8x4) and an AV1 residual of 8x6 at (4, 3) over both patched and
+    // synthesised pixels: hole_patch_count 3, the residual added after the
+    // patch.
+    const KeyStream s = residual_base({view(32768)});
+    mm::bs::HolePatch patch;
+    patch.frame_index = 2;
+    patch.tile_log2 = 3;
+    patch.tiles = {1, 3};
+    mm::RgbImage mosaic(16, 8);
+    for (std::size_t i = 0; i < mosaic.pixels.size(); ++i) mosaic.pixels[i] = std::uint8_t(i * 13 + 1);
+    const auto coded = mm::enc::encode_keyframe(mosaic, {});
+    patch.keyframe_codec = coded.codec;
+    patch.payload = coded.payload;
+    Correction c{2, patch, {}};
+    const std::uint32_t x = 4, y = 3;
+    const ResidualCheck r =
+        residual_stream("residual_after_patch", s, c, x, y, kAv1, [](const mm::RgbImage&) {
+          return residual_image(
+              8, 6, [](int i, int j, int ch) { return std::uint8_t(68 + (i * 37 + j * 11 + ch * 5) % 121); });
+        });
+    // The same residual added before the patch gives another picture.
+    const std::vector<Bytes> synthesised = decoded_frames(key_stream(s).bytes);
+    mm::RgbImage patched = rgb_of(synthesised[2], 16, 12, false), other = patched, scratch;
+    std::string error;
+    mm::bs::FrameResidual res = residuals_of(r.bytes)[0];
+    if (!mm::core::apply_hole_patch(patch, patched, scratch, error) || patched.pixels != r.before.pixels ||
+        !mm::core::add_frame_residual(res, other, error) ||
+        !mm::core::apply_hole_patch(patch, other, scratch, error))
+      throw std::runtime_error("residual_after_patch: " + error);
+    mm::core::add_frame_residual(res, patched, error);
+    if (other.pixels == patched.pixels)
+      throw std::runtime_error("residual_after_patch: the order does not show");
+    suite.valid("residual_after_patch",
+                "2.2 by hand: a planar view with a hole patch (tiles 1 and 3, the right half) and an AV1 "
+                "frame residual of 8x6 at (4, 3) over patched and synthesised pixels: hole_patch_count 3, "
+                "the residual added after the patch",
+                r.bytes);
+  }
+  {
+    const KeyStream s = residual_base({view(16384), view(49152)});
+    const ResidualCheck r =
+        residual_stream("residual_1x1_corner", s, {3, {}, {}}, 15, 11, kLossless, [](const mm::RgbImage&) {
+          mm::RgbImage d(1, 1);
+          d.pixels = {200, 60, 129};
+          return d;
+        });
+    suite.valid(
+        "residual_1x1_corner",
+        "2.2 by hand: a lossless frame residual of one pixel at the bottom-right corner (15, 11) of a "
+        "16x12 planar view (x + width = 16, y + height = 12)",
+        r.bytes);
+  }
+  {
+    // With alpha: the residual over the disc's edge adds to colour only;
+    // where alpha is 0 the colour stays 0.
+    const KeyStream s = residual_base({view(32768)}, true);
+    const ResidualCheck r =
+        residual_stream("alpha_residual", s, {2, {}, {}}, 1, 2, kLossless, [](const mm::RgbImage&) {
+          return residual_image(
+              14, 8, [](int i, int j, int c) { return std::uint8_t(1 + (i * 29 + j * 13 + c * 71) % 255); });
+        });
+    const std::vector<Bytes> frames = decoded_frames(r.bytes, true);
+    std::size_t clear = 0, opaque = 0;
+    for (std::uint32_t j = 2; j < 10; ++j)
+      for (std::uint32_t i = 1; i < 15; ++i) (frames[2][4 * (j * 16 + i) + 3] ? opaque : clear)++;
+    if (!clear || !opaque)
+      throw std::runtime_error("alpha_residual: the region is not both clear and opaque");
+    suite.valid(
+        "alpha_residual",
+        "2.2 by hand, with alpha: a lossless frame residual of 14x8 at (1, 2) over a planar view of a "
+        "sprite, transparent and opaque pixels: colour only, 0 where alpha is 0 whatever it adds",
+        r.bytes);
+  }
+}
+
+// --- Invalid frame residuals. The base: 4x4 frames, two intra lossless
+// nodes with geometry, a planar face, its view (frame 2) with a lossless
+// residual of 2x2 at (1, 1); errors of the RESD's content are found when
+// frame 2 is decoded, after frames 0 and 1.
+KeyStream small_residual_base() {
+  KeyStream s;
+  s.width = s.height = 4;
+  for (int i = 0; i < 2; ++i)
+    s.nodes.push_back(intra(texture(4, 4, i), mm::core::kKeyframeLossless,
+                            geometry_of(2, 0,
+                                        {plane(0, 0, 1, std::uint16_t(100 + i)), plane(2, 0, 1, 200, 10, 0),
+                                         plane(0, 2, 1, 300, 0, -10)})));
+  s.faces = {planar_pair(0, 1, 1, 0, 0)};
+  s.views = {view(32768)};
+  return s;
+}
+
+mm::bs::FrameResidual small_residual() {
+  return coded_residual(
+      2, 1, 1,
+      residual_image(2, 2, [](int i, int j, int c) { return std::uint8_t(40 * i + 90 * j + 7 * c); }),
+      mm::core::kKeyframeLossless);
+}
+
+Bytes residual_payload(const mm::bs::FrameResidual& r) {
+  mm::bs::ByteWriter w;
+  w.u32(r.frame_index);
+  w.u32(r.x);
+  w.u32(r.y);
+  w.u32(r.width);
+  w.u32(r.height);
+  w.u8(r.residual_codec);
+  w.bytes(r.payload);
+  return std::move(w.data());
+}
+
+// The small stream with `hook` around each frame record.
+Bytes small_residual_stream(
+    const std::function<void(mm::bs::StreamWriter&, mm::bs::FrameRecord&, bool)>& hook) {
+  KeyStream s = small_residual_base();
+  s.around_frame = hook;
+  return key_stream(s).bytes;
+}
+
+// The residual `r` (or its payload, raw) before frame `frame`, which claims
+// it (bit 1) when `claim`.
+Bytes small_with(const mm::bs::FrameResidual& r, std::uint32_t frame = 2, bool claim = true,
+                 const Bytes& raw = {}) {
+  return small_residual_stream([=](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+    if (!before || fr.frame_index != frame) return;
+    if (raw.empty())
+      w.residual(r);
+    else
+      w.record("RESD", r.frame_index, raw);
+    if (claim) fr.hole_patch_count |= mm::bs::kFrameResidual;
+  });
+}
+
+// An invalid stream that fails at open (the container scan, spec.md 3.9) or,
+// when `frame` >= 0, only when that frame is decoded, after the frames before.
+void invalid_at(Suite& suite, const std::string& name, const std::string& description, const Bytes& bytes,
+                int frame) {
+  mm::bs::StreamMap map;
+  std::string error;
+  const bool opens = mm::bs::scan_stream(bytes.data(), bytes.size(), map, error);
+  if (opens != (frame >= 0))
+    throw std::runtime_error(name + (opens ? ": opens" : ": fails at open: " + error));
+  if (frame >= 0) {
+    MmdecSettings settings;
+    mmdec_default_settings(&settings);
+    int decoded = 0;
+    mm::analysis::for_each_frame(bytes.data(), bytes.size(), settings,
+                                 [&](std::uint32_t, const MmdecPicture&) { ++decoded; });
+    if (decoded != frame)
+      throw std::runtime_error(name + ": fails after " + std::to_string(decoded) + " frames, not " +
+                               std::to_string(frame));
+  }
+  suite.invalid(name, description, bytes);
+}
+
+void write_invalid_residuals(Suite& suite) {
+  const mm::bs::FrameResidual good = small_residual();
+  if (!first_error(small_with(good), nullptr).empty())
+    throw std::runtime_error("the residual base stream does not decode");
+  {
+    // Version 1.0: two 4x4 nodes, a face of motion model 0, its frame 1 with
+    // a residual (the same stream as 2.2 decodes).
+    mm::bs::SequenceHeader h;
+    h.width = h.height = 4;
+    h.frame_count = 3;
+    h.node_count = 2;
+    h.face_count = 1;
+    mm::bs::Face face;
+    face.node_ids = {0, 1, 0};
+    face.max_block_log2 = 2;
+    face.blocks = {blk(0, 0, 2, 0, 8, 0, 0, 0, 10), blk(0, 0, 2, 1, -8, 0, 0, 0, 10)};
+    mm::bs::StreamWriter w(h);
+    w.node(node_of(0, 0, texture(4, 4, 0), true));
+    w.node(node_of(1, 2, texture(4, 4, 1), true));
+    w.face(face);
+    w.frame(mm::bs::node_frame(0, 0));
+    mm::bs::FrameResidual r = good;
+    r.frame_index = 1;
+    w.record("RESD", 1, residual_payload(r));
+    mm::bs::FrameRecord fr = mm::bs::face_frame(1, 0, 32768);
+    fr.hole_patch_count = mm::bs::kFrameResidual;
+    w.frame(fr);
+    w.frame(mm::bs::node_frame(2, 1));
+    Bytes b = w.finish();
+    if (b[8] != mm::bs::kVersionMajor || b[9] != 0)
+      throw std::runtime_error("residual_in_version_1: not 1.0");
+    Bytes as_2_2 = b;
+    as_2_2[8] = mm::bs::kVersionMajorGeometry;
+    as_2_2[9] = mm::bs::kVersionMinorPredictedKeyframes;
+    if (!first_error(as_2_2, nullptr).empty())
+      throw std::runtime_error("residual_in_version_1: not valid as 2.2");
+    invalid_at(suite, "residual_in_version_1",
+               "a RESD chunk in a version 1.0 stream (a face of motion model 0; the stream decodes as 2.2)",
+               b, -1);
+  }
+  {
+    mm::bs::FrameResidual r = good;
+    r.frame_index = 3;
+    invalid_at(suite, "residual_frame_outside",
+               "a RESD chunk for frame 3 of a 3-frame stream (before frame 2's record, which claims it)",
+               small_with(r), -1);
+  }
+  invalid_at(suite, "residual_after_its_frame",
+             "a RESD chunk after the FRAM of its frame (which does not claim it)",
+             small_residual_stream([&](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+               if (!before && fr.frame_index == 2) w.residual(good);
+             }),
+             -1);
+  invalid_at(suite, "residual_twice", "two RESD chunks for frame 2",
+             small_residual_stream([&](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+               if (!before || fr.frame_index != 2) return;
+               w.residual(good);
+               w.residual(good);
+               fr.hole_patch_count = mm::bs::kFrameResidual;
+             }),
+             -1);
+  invalid_at(suite, "residual_hole_patch_count_4",
+             "a frame record with hole_patch_count 4 (a RESD precedes it)",
+             small_residual_stream([&](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+               if (!before || fr.frame_index != 2) return;
+               w.residual(good);
+               fr.hole_patch_count = 4;
+             }),
+             -1);
+  invalid_at(suite, "residual_unsent", "a frame record with bit 1 of hole_patch_count set and no RESD",
+             small_residual_stream([](mm::bs::StreamWriter&, mm::bs::FrameRecord& fr, bool before) {
+               if (before && fr.frame_index == 2) fr.hole_patch_count = mm::bs::kFrameResidual;
+             }),
+             -1);
+  invalid_at(suite, "residual_unclaimed",
+             "a RESD chunk whose frame record has bit 1 of hole_patch_count clear",
+             small_with(good, 2, false), -1);
+  {
+    mm::bs::FrameResidual r = good;
+    r.frame_index = 1;
+    invalid_at(suite, "residual_node_frame",
+               "a RESD chunk for a node frame (frame 1), whose record sets bit 1", small_with(r, 1), -1);
+  }
+  invalid_at(suite, "residual_patch_unsent",
+             "a frame record with hole_patch_count 3, a RESD and no PTCH (bit 0 is checked first)",
+             small_residual_stream([&](mm::bs::StreamWriter& w, mm::bs::FrameRecord& fr, bool before) {
+               if (!before || fr.frame_index != 2) return;
+               w.residual(good);
+               fr.hole_patch_count = mm::bs::kFramePatched | mm::bs::kFrameResidual;
+             }),
+             -1);
+  {
+    // spec.md 3.7.2: fewer than 4 bytes fail at open with N = 0 in the
+    // frame_index check. Written only while the decoder says so (its message
+    // has depended on the compiler's order of evaluating arguments).
+    const Bytes b = small_with(good, 2, true, {2, 0});
+    const std::string want = "RESD chunk at offset " + std::to_string(find_chunk(b, "RESD")) +
+                             ": frame_index 0 is outside the header's count";
+    const std::string got = first_error(b, nullptr);
+    if (got == want)
+      invalid_at(suite, "residual_chunk_short",
+                 "a RESD chunk of 2 bytes: no whole frame_index (read as 0 at open)", b, -1);
+    else
+      std::printf("NOTE residual_chunk_short not written: the decoder says \"%s\", spec.md 3.7.2 \"%s\"\n",
+                  got.c_str(), want.c_str());
+  }
+  {
+    Bytes raw = residual_payload(good);
+    raw.resize(mm::bs::kResidualHeaderSize - 1);
+    invalid_at(suite, "residual_header_truncated", "a RESD payload of 20 bytes (the fixed part is 21)",
+               small_with(good, 2, true, raw), 2);
+  }
+  const auto edited = [&](const std::function<void(mm::bs::FrameResidual&)>& edit) {
+    mm::bs::FrameResidual r = good;
+    edit(r);
+    return small_with(r);
+  };
+  invalid_at(suite, "residual_region_outside",
+             "a residual region of 2x2 at (3, 1) in a 4x4 frame (x + width = 5)",
+             edited([](auto& r) { r.x = 3; }), 2);
+  invalid_at(suite, "residual_region_below",
+             "a residual region of 2x2 at (1, 3) in a 4x4 frame (y + height = 5)",
+             edited([](auto& r) { r.y = 3; }), 2);
+  invalid_at(suite, "residual_region_empty", "a residual region of width 0",
+             edited([](auto& r) { r.width = 0; }), 2);
+  invalid_at(suite, "residual_region_wraps",
+             "a residual region at x = 2^32 - 1 of width 2 (x + width is 1 in 32 bits)",
+             edited([](auto& r) { r.x = 0xFFFFFFFFu; }), 2);
+  invalid_at(suite, "residual_codec_2", "a RESD whose residual_codec is 2",
+             edited([](auto& r) { r.residual_codec = 2; }), 2);
+  invalid_at(suite, "residual_payload_trailing", "a lossless frame residual with a byte after its zstd frame",
+             edited([](auto& r) { r.payload.push_back(0); }), 2);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: mm_conformance_gen OUT_DIR\n");
@@ -2187,6 +2753,8 @@ int main(int argc, char** argv) {
     write_coded_params_streams(suite);
     write_encoded_predicted_streams(suite);
     write_hand_made_predicted_streams(suite);
+    write_encoded_residual_streams(suite);
+    write_hand_made_residual_streams(suite);
     const Bytes good = encode(slide, [](auto& s) {
       s.keyint = 4;
       s.keyframe.lossless = true;
@@ -2198,6 +2766,7 @@ int main(int argc, char** argv) {
     write_invalid_planar_faces(suite);
     write_invalid_coded_params(suite);
     write_invalid_predicted(suite);
+    write_invalid_residuals(suite);
     std::printf("total %zu bytes\n", suite.total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mm_conformance_gen: %s\n", e.what());

@@ -31,7 +31,7 @@ mm_add_test(camera_view_test SOURCES camera_view_test.cpp LIBS mm_encoder mm_dec
 mm_add_test(arith_coder_test SOURCES arith_coder_test.cpp LIBS mm_bitstream)
 mm_add_test(md5_y4m_test SOURCES md5_y4m_test.cpp LIBS mm_cli_common mm_analysis)
 mm_add_test(codec_stream_test SOURCES codec_stream_test.cpp LIBS mm_encoder mm_decoder mm_scene)
-mm_add_test(rate_control_test SOURCES rate_control_test.cpp LIBS mm_encoder mm_scene)
+mm_add_test(rate_control_test SOURCES rate_control_test.cpp LIBS mm_encoder mm_decoder mm_analysis mm_scene)
 mm_add_test(hole_patch_test SOURCES hole_patch_test.cpp LIBS mm_encoder mm_decoder mm_bitstream mm_scene)
 mm_add_test(quadtree_rd_test SOURCES quadtree_rd_test.cpp LIBS mm_encoder)
 target_include_directories(quadtree_rd_test PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
@@ -46,6 +46,9 @@ mm_add_test(predicted_keyframe_test SOURCES predicted_keyframe_test.cpp
   LIBS mm_encoder mm_decoder mm_analysis_stream mm_bitstream mm_scene)
 # encoder/src/keyframe_chain.h: the encoder's closed-loop keyframes.
 target_include_directories(predicted_keyframe_test PRIVATE ${PROJECT_SOURCE_DIR}/encoder/src)
+# Frame residuals (RESD, bitstream 2.2): syntax, arithmetic, encoder and decoder agree, mmcat.
+mm_add_test(frame_residual_test SOURCES frame_residual_test.cpp
+  LIBS mm_encoder mm_decoder mm_analysis mm_bitstream mm_scene)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/antialias_work)
@@ -90,6 +93,7 @@ option(MM_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(MM_FUZZ_TARGETS fuzz_decoder fuzz_decoder_threads fuzz_decoder_alloc_fail fuzz_block_list
   fuzz_stream_scan fuzz_keyframe fuzz_synthesize fuzz_decoder_pieces fuzz_decoder_pieces_threads fuzz_arith
   fuzz_geometry fuzz_frame_params fuzz_predicted_keyframe)
+list(APPEND MM_FUZZ_TARGETS fuzz_frame_residual)
 foreach(t IN LISTS MM_FUZZ_TARGETS)
   add_executable(${t}_replay fuzz/${t}.cpp fuzz/replay_main.cpp)
   target_link_libraries(${t}_replay PRIVATE mm_decoder mm_core mm_bitstream)

@@ -239,6 +239,25 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
             ((t / across + 1) << p.tile_log2) > map.header.height)
           seen.insert("clipped patch tile");
     }
+    // Frame residuals (RESD, version 2.2): each one's codec and region.
+    std::size_t face_frames = 0, residual_frames = 0;
+    for (const auto& fr : map.frames) face_frames += fr.type == mm::bs::FrameType::face;
+    for (const auto& c : map.residuals) {
+      if (!c.payload) continue;
+      mm::bs::FrameResidual r;
+      ASSERT_TRUE(mm::bs::read_frame_residual(c, map.header, r, error)) << error;
+      ++residual_frames;
+      seen.insert("RESD codec " + std::to_string(r.residual_codec));
+      if (map.header.alpha) seen.insert("alpha, RESD");
+      if (r.x != 0 && r.y != 0) seen.insert("RESD region not at the origin");
+      if (r.width == map.header.width && r.height == map.header.height)
+        seen.insert("RESD of the whole frame");
+      if (r.width == 1 && r.height == 1 && r.x + 1 == map.header.width && r.y + 1 == map.header.height)
+        seen.insert("RESD of the bottom-right pixel");
+      const std::uint32_t holes = map.frames[r.frame_index].hole_patch_count;
+      if (holes == (mm::bs::kFramePatched | mm::bs::kFrameResidual)) seen.insert("RESD with a patch");
+    }
+    if (residual_frames > 0 && residual_frames < face_frames) seen.insert("RESD on some face frames only");
   }
   std::vector<std::string> want = {"size 1x1",
                                    "odd size",
@@ -303,6 +322,11 @@ TEST(Conformance, SuiteCoversEverySyntaxElementAndTool) {
         "predicted from a node not the one before", "two predicted from one reference",
         "predicted from a geometry without blocks", "predicted with holes", "predicted with no block drawn",
         "motion model 2, a predicted source"})
+    want.push_back(w);
+  // Version 2.2: frame residuals.
+  for (const char* w : {"RESD codec 0", "RESD codec 1", "alpha, RESD", "RESD region not at the origin",
+                        "RESD of the whole frame", "RESD of the bottom-right pixel", "RESD with a patch",
+                        "RESD on some face frames only"})
     want.push_back(w);
   for (auto fate : {mm::conformance::PlanarFate::drawn, mm::conformance::PlanarFate::drawn_clipped,
                     mm::conformance::PlanarFate::drawn_shrunk, mm::conformance::PlanarFate::behind_camera,

@@ -9,8 +9,11 @@
 // (fuzz_geometry); and every predicted keyframe's payload (keyframe_codec 2)
 // of a frame of at most 64 x 64, also with its lossless residual's planes in
 // the clear (fuzz_predicted_keyframe), whose residuals also seed
-// fuzz_keyframe.
-//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR STREAM...
+// fuzz_keyframe; and every frame residual's RESD payload of a frame of at
+// most 64 x 64, also with its lossless residual's planes in the clear
+// (fuzz_frame_residual), whose residuals also seed fuzz_keyframe.
+//   fuzz_make_seeds KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR RESIDUAL_DIR
+//   STREAM...
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -153,23 +156,54 @@ std::vector<std::uint8_t> predicted_prefix(std::uint32_t width, std::uint32_t he
   return {std::uint8_t(width - 1), std::uint8_t(height - 1), std::uint8_t(plain ? 1 : 0)};
 }
 
+// fuzz_frame_residual's parameter bytes (as fuzz_frame_residual.cpp reads
+// them): width - 1, height - 1 (up to 64 each), flags (bit 0 plain); then
+// the RESD payload (plain: its 21-byte fixed part, then a lossless
+// residual's planes), and the residual itself for fuzz_keyframe.
+constexpr std::uint32_t kResidualMaxSide = 64;
+void write_residual_seeds(const fs::path& dir, const fs::path& keyframes, const std::string& stem,
+                          const mm::bs::StreamMap& map) {
+  const mm::bs::SequenceHeader& h = map.header;
+  if (h.width > kResidualMaxSide || h.height > kResidualMaxSide) return;
+  std::string error;
+  for (const mm::bs::ChunkRef& c : map.residuals) {
+    mm::bs::FrameResidual r;
+    if (!c.payload || !mm::bs::read_frame_residual(c, h, r, error)) continue;
+    const std::string name = stem + "_resd" + std::to_string(r.frame_index);
+    const std::vector<std::uint8_t> prefix = {std::uint8_t(h.width - 1), std::uint8_t(h.height - 1), 0};
+    write(dir / name, prefix, c.payload, c.size);
+    std::vector<std::uint8_t> kf(mm::fuzz::KeyframeParams::kSize);
+    mm::fuzz::KeyframeParams{r.residual_codec, int(r.width), int(r.height)}.write(kf.data());
+    write(keyframes / name, kf, r.payload.data(), r.payload.size());
+    if (r.residual_codec != 0) continue;
+    std::vector<std::uint8_t> plain(c.payload, c.payload + mm::bs::kResidualHeaderSize);
+    const std::vector<std::uint8_t> planes = unzstd(r.payload.data(), r.payload.size());
+    plain.insert(plain.end(), planes.begin(), planes.end());
+    write(dir / (name + "_plain"), {std::uint8_t(h.width - 1), std::uint8_t(h.height - 1), 1}, plain.data(),
+          plain.size());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 6) {
+  if (argc < 7) {
     std::fprintf(
-        stderr, "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR STREAM...\n",
+        stderr,
+        "usage: %s KEYFRAME_DIR BLOCK_LIST_DIR SYNTHESIZE_DIR GEOMETRY_DIR PREDICTED_DIR RESIDUAL_DIR "
+        "STREAM...\n",
         argv[0]);
     return 2;
   }
   const fs::path keyframes = argv[1], block_lists = argv[2], views = argv[3], geometries = argv[4],
-                 predicted = argv[5];
+                 predicted = argv[5], frame_residuals = argv[6];
   fs::create_directories(keyframes);
   fs::create_directories(block_lists);
   fs::create_directories(views);
   fs::create_directories(geometries);
   fs::create_directories(predicted);
-  for (int i = 6; i < argc; ++i) {
+  fs::create_directories(frame_residuals);
+  for (int i = 7; i < argc; ++i) {
     std::ifstream in(argv[i], std::ios::binary);
     const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
                                           std::istreambuf_iterator<char>()};
@@ -179,6 +213,7 @@ int main(int argc, char** argv) {
     const std::string stem = fs::path(argv[i]).stem().string();
     const mm::bs::SequenceHeader& h = map.header;
     write_geometry_seeds(geometries, stem, map);
+    write_residual_seeds(frame_residuals, keyframes, stem, map);
     for (std::uint32_t id = 0; id < map.nodes.size(); ++id) {
       mm::bs::Node node;
       if (h.width > 256 || h.height > 256 || !map.nodes[id].payload ||
