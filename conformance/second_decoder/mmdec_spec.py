@@ -751,6 +751,7 @@ class Keyframes:        # decode_node_at() of 5 with a cache of (keyframe, depth
             except Exception as x: raise Exception(s.where(i)+str(x))
             d=0
         else: img,d=s.decode_predicted(i,payload,depth)
+        s.mask(i)   # every node is decoded with its alpha mask (5.8), a reference too (5.6.3)
         s.cache[i]=(img,d)
         return img,d
     def decode_predicted(s,i,payload,depth):
