@@ -77,6 +77,11 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
   }
   NodeGeometrySettings gs;
   gs.threshold_px = settings.arc.threshold_px;
+  // Frame residuals correct what a coarser plane misplaces for fewer bits
+  // than the plane's precision costs in every GEOM (measured at 640x360:
+  // 1/4 px steps save 1-8 % of the stream at the same PSNR, 1/2 px lose at
+  // quality 80); without them the in-betweens keep 1/16 px.
+  if (settings.frame_residuals && !settings.keyframe.lossless && !settings.alpha) gs.disparity_step_px = 0.25;
   gs.max_block_log2 = settings.geometry_max_block_log2;
   gs.unit = geometry_unit(depth_of);
   gs.alpha = settings.alpha;
