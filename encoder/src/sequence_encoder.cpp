@@ -87,6 +87,8 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
   stats.bytes_intra_equivalent = 0;
   RgbImage previous;  // keyframe k - 1 as decoded
   int depth = 0;      // predicted keyframes since the last intra one
+  // A chain may hold no more predicted keyframes than spec.md 5.6.3 allows.
+  const int chain_limit = bs::kMaxPredictionDepth + 1;
   core::SynthesisScratch scratch;
   for (std::size_t k = 0; k < keys.size(); ++k) {
     RgbImage color;
@@ -101,7 +103,7 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
     KeyframeCandidate candidate;
     candidate.truth = &color;
     // The params of a planar arc's endpoint take node k - 1 to node k's camera.
-    if (k > 0 && k - 1 < geometry.size() && depth + 1 < sequence.intra_every &&
+    if (k > 0 && k - 1 < geometry.size() && depth + 1 < std::min(sequence.intra_every, chain_limit) &&
         plan.arcs[k - 1].face.motion_model == bs::kMotionModelPlanar) {
       candidate.reference = &previous;
       candidate.reference_node = std::uint32_t(k - 1);
