@@ -9,10 +9,12 @@ add_library(mm_encoder STATIC
   src/face_encoder.cpp
   src/frame_residual_encoder.cpp
   src/hole_patch_encoder.cpp
+  src/inbetween_synthesis.cpp
   src/keyframe_chain.cpp
   src/keyframe_encoder.cpp
   src/keyframe_planner.cpp
   src/lattice_encoder.cpp
+  src/missing_pixels.cpp
   src/node_geometry_encoder.cpp
   src/planar_sequence.cpp
   src/frame_param_coder.cpp

@@ -49,6 +49,8 @@ target_include_directories(predicted_keyframe_test PRIVATE ${PROJECT_SOURCE_DIR}
 # Frame residuals (RESD, bitstream 2.2): syntax, arithmetic, encoder and decoder agree, mmcat.
 mm_add_test(frame_residual_test SOURCES frame_residual_test.cpp
   LIBS mm_encoder mm_decoder mm_analysis mm_bitstream mm_scene)
+# Render less (issue 18): frames that were not rendered, missing-pixel masks, sent pixels.
+mm_add_test(render_less_test SOURCES render_less_test.cpp LIBS mm_encoder mm_decoder mm_scene)
 
 add_test(NAME antialias_after_morphing COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/antialias_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/antialias_work)

@@ -22,6 +22,7 @@
 #include "mm/encoder/keyframe_encoder.h"
 #include "mm/encoder/sequence_encoder.h"
 #include "mmdec/mmdec.h"
+#include "decode_frames.h"
 #include "museum_source.h"
 
 namespace {
@@ -363,33 +364,7 @@ Bytes encode(const mm::enc::FrameSource& source, bool residuals, bool patches,
 
 // Every frame as the decoder shows it, or the first error.
 std::vector<mm::RgbImage> decode_all(const Bytes& bytes, std::string& error, int threads = 1) {
-  MmdecContext* ctx = nullptr;
-  MmdecSettings s;
-  mmdec_default_settings(&s);
-  s.n_threads = threads;
-  std::vector<mm::RgbImage> frames;
-  if (mmdec_open(&ctx, bytes.data(), bytes.size(), &s) < 0) {
-    error = ctx ? mmdec_last_error(ctx) : "mmdec_open failed";
-    mmdec_close(&ctx);
-    return frames;
-  }
-  MmdecStreamInfo info;
-  mmdec_get_info(ctx, &info);
-  for (std::uint32_t i = 0; i < info.frame_count; ++i) {
-    MmdecPicture p;
-    if (mmdec_decode_frame(ctx, i, &p) < 0) {
-      error = mmdec_last_error(ctx);
-      break;
-    }
-    mm::RgbImage img(int(p.width), int(p.height));
-    for (std::uint32_t y = 0; y < p.height; ++y)
-      std::copy_n(p.data + std::ptrdiff_t(y) * p.stride, 3 * std::size_t(p.width),
-                  img.pixels.begin() + std::ptrdiff_t(3 * y * p.width));
-    frames.push_back(std::move(img));
-    mmdec_picture_unref(&p);
-  }
-  mmdec_close(&ctx);
-  return frames;
+  return mm::testing::decode_all_frames(bytes, error, threads);
 }
 
 // The RESD chunks of a stream, by frame.

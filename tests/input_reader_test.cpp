@@ -388,3 +388,41 @@ TEST(InputReader, AcceptsNerfSyntheticStyle) {
 }
 
 }  // namespace
+
+// Issue 18: a frame without "file_path" was not rendered; it is a camera,
+// with or without its depth.
+TEST(InputReader, FramesThatWereNotRenderedAreCameras) {
+  const fs::path dir = test_dir();
+  json doc = valid_doc();
+  doc["frames"].push_back({{"depth_file_path", depth_name(2)},
+                           {"transform_matrix", rows(glm::dmat3(1.0), {2.0, 0, 0})}});
+  doc["frames"].push_back({{"transform_matrix", rows(glm::dmat3(1.0), {3.0, 0, 0})}});
+  const fs::path path = write_fixture(dir, doc);  // writes images for frames 2 and 3 too; they are not named
+  const mm::input::SequenceInfo seq = mm::input::read_sequence(path);
+  ASSERT_EQ(seq.frames.size(), 4u);
+  EXPECT_TRUE(seq.frames[0].rendered());
+  EXPECT_FALSE(seq.frames[2].rendered());
+  EXPECT_FALSE(seq.frames[3].rendered());
+  EXPECT_TRUE(seq.frames[3].depth_path.empty());
+  EXPECT_EQ(mm::input::load_depth(seq, 2).at(1, 1), 2.5f);
+  expect_contains(error_of([&] { mm::input::load_frame(seq, 2); }),
+                  {path.string(), "frame 2", "\"file_path\"", "not rendered"});
+  expect_contains(error_of([&] { mm::input::load_depth(seq, 3); }),
+                  {path.string(), "frame 3", "\"depth_file_path\""});
+}
+
+TEST(InputReader, ColourWithoutDepthAndCamerasWithoutSize) {
+  const fs::path dir = test_dir();
+  json doc = valid_doc();
+  doc["frames"][1].erase("depth_file_path");
+  expect_contains(read_error(write_fixture(dir, doc)), {"frame 1", "\"depth_file_path\""});
+  json sizeless = valid_doc();
+  sizeless.erase("w");
+  sizeless.erase("h");
+  sizeless["frames"][1].erase("file_path");
+  sizeless["frames"][1].erase("depth_file_path");
+  expect_contains(read_error(write_fixture(dir, sizeless)), {"frame 1", "image size"});
+  // Without colour, the size comes from the depth image.
+  sizeless["frames"][1]["depth_file_path"] = depth_name(1);
+  EXPECT_EQ(mm::input::read_sequence(write_fixture(dir, sizeless)).width, kW);
+}

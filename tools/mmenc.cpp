@@ -6,10 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "common/cli_util.h"
+#include "common/frame_list.h"
 #include "input/sequence_reader.h"
 #include "io/image_io.h"
 #include "mm/encoder/lattice_encoder.h"
@@ -59,6 +62,10 @@ nlohmann::json stats_json(const mm::enc::SequenceStats& s, const mm::input::Sequ
           {"residual_rd_lambda", s.residual_rd_lambda},
           {"encoder_psnr", std::isfinite(s.encoder_psnr) ? nlohmann::json(s.encoder_psnr) : nlohmann::json()},
           {"target_met", s.target_met},
+          {"rendered_frames", s.rendered_frames},
+          {"sent_pixels",
+           {{"frames", s.sent_pixel_frames}, {"pixels", s.sent_pixels}, {"bytes", s.bytes_sent_pixels}}},
+          {"missing_pixels", s.missing_pixels},
           {"encode_seconds", s.seconds}};
 }
 
@@ -101,8 +108,91 @@ mm::enc::FrameSource source_of(const mm::input::SequenceInfo& seq, std::size_t f
   source.lattice = [&seq, first](std::size_t i) {
     return std::pair{seq.frames[first + i].lattice_col, seq.frames[first + i].lattice_row};
   };
+  if (std::any_of(seq.frames.begin(), seq.frames.end(), [](const auto& f) { return !f.rendered(); }))
+    source.rendered = [&seq, first](std::size_t i) { return seq.frames[first + i].rendered(); };
   return source;
 }
+
+std::string frame_file(std::size_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%05zu.png", frame);
+  return name;
+}
+
+// --sent-pixels DIR: DIR/frame_NNNNN.png, RGBA with alpha 255 where the
+// pixel was rendered (mmscene --pixels writes them so).
+void add_sent_pixels(mm::enc::FrameSource& source, const std::filesystem::path& dir, std::size_t first) {
+  source.sent_pixels = [dir, first, w = source.width, h = source.height](std::size_t i, mm::RgbImage& color,
+                                                                         std::vector<std::uint8_t>& mask) {
+    const std::filesystem::path file = dir / frame_file(first + i);
+    if (!std::filesystem::exists(file)) return false;
+    if (!mm::io::read_rgba8(file, color, mask))
+      throw std::runtime_error(file.string() + ": sent pixels need an alpha channel (255 = rendered)");
+    if (color.width != w || color.height != h)
+      throw std::runtime_error(file.string() + ": is " + std::to_string(color.width) + "x" +
+                               std::to_string(color.height) + ", the frames are " + std::to_string(w) + "x" +
+                               std::to_string(h));
+    for (std::uint8_t& m : mask) m = m == 255;
+    return true;
+  };
+}
+
+// --keyframes: the list in input frame numbers, made relative to the
+// segment [first, first + count). False, with the message printed, if it is
+// not a list of frames of the segment.
+bool keyframes_of(const MmencOptions& o, const mm::input::SequenceInfo& seq, std::size_t first,
+                  std::size_t count, std::vector<std::size_t>& keys) {
+  keys.clear();
+  if (o.keyframes_text.empty()) return true;
+  std::string error;
+  const auto list = mm::cli::parse_frame_list(o.keyframes_text, int(seq.frames.size()), error);
+  if (!list) {
+    std::fprintf(stderr, "mmenc: --keyframes '%s': %s\n", o.keyframes_text.c_str(), error.c_str());
+    return false;
+  }
+  for (int f : *list)
+    if (std::size_t(f) >= first && std::size_t(f) < first + count) keys.push_back(std::size_t(f) - first);
+  if (keys.empty() || keys.front() != 0 || keys.back() != count - 1) {
+    std::fprintf(stderr, "mmenc: --keyframes '%s' must hold the first and last frames, %zu and %zu\n",
+                 o.keyframes_text.c_str(), first, first + count - 1);
+    return false;
+  }
+  return true;
+}
+
+// --write-masks DIR: the missing pixels of each frame that was not rendered,
+// and their counts in DIR/masks.json.
+class MaskWriter {
+ public:
+  MaskWriter(std::filesystem::path dir, std::size_t first, int width, int height)
+      : dir_(std::move(dir)), first_(first), width_(width), height_(height) {
+    std::filesystem::create_directories(dir_);
+  }
+  void write(std::size_t i, const mm::enc::MissingPixels& m) {
+    mm::RgbImage image(width_, height_);
+    for (std::size_t p = 0; p < m.reasons.size(); ++p)
+      if (m.reasons[p]) std::fill_n(&image.pixels[3 * p], 3, std::uint8_t{255});
+    mm::io::write_png(dir_ / frame_file(first_ + i), image);
+    frames_.push_back(
+        {{"frame", first_ + i}, {"holes", m.holes}, {"disagree", m.disagree}, {"total", m.total}});
+    total_ += m.total;
+  }
+  void finish(double disagreement_levels) const {
+    const nlohmann::json summary = {{"width", width_},
+                                    {"height", height_},
+                                    {"disagreement_levels", disagreement_levels},
+                                    {"frames", frames_},
+                                    {"missing_pixels", total_}};
+    mm::io::write_text_file(dir_ / "masks.json", summary.dump(1) + "\n");
+  }
+
+ private:
+  std::filesystem::path dir_;
+  std::size_t first_;
+  int width_, height_;
+  nlohmann::json frames_ = nlohmann::json::array();
+  std::size_t total_ = 0;
+};
 
 // A lattice of viewpoints: triangles of nodes.
 int encode_lattice(const MmencOptions& o, const mm::enc::FrameSource& source, mm::cli::Progress& bar) {
@@ -145,6 +235,12 @@ void report_sequence(const MmencOptions& o, const mm::enc::SequenceStats& stats)
                  kbps(stats.bytes_total, stats.frames, settings), stats.blocks,
                  stats.blocks ? double(stats.block_pixels) / double(stats.blocks) : 0.0,
                  stats.blocks ? double(stats.bytes_maps) / double(stats.blocks) : 0.0, stats.seconds);
+  if (stats.rendered_frames < stats.frames && !o.quiet)
+    std::fprintf(stderr,
+                 "mmenc: %zu of %zu frames were rendered; sent pixels: %zu in %zu frames (%zu bytes); "
+                 "missing pixels written: %zu\n",
+                 stats.rendered_frames, stats.frames, stats.sent_pixels, stats.sent_pixel_frames,
+                 stats.bytes_sent_pixels, stats.missing_pixels);
   if (settings.target_psnr > 0 && !o.quiet)
     std::fprintf(stderr, "mmenc: --psnr-target %.2f dB: %s %.2f dB with quality %d\n", settings.target_psnr,
                  stats.target_met ? "reached" : "NOT reached, best", stats.encoder_psnr,
@@ -164,12 +260,19 @@ void report_sequence(const MmencOptions& o, const mm::enc::SequenceStats& stats)
 
 // One sequence of keyframes and faces (and --stats).
 int encode_sequence(const MmencOptions& o, const mm::input::SequenceInfo& seq,
-                    const mm::enc::FrameSource& source, mm::cli::Progress& bar) {
+                    const mm::enc::FrameSource& source, std::size_t first, mm::cli::Progress& bar) {
   mm::enc::SequenceStats stats;
+  mm::enc::SequenceSettings settings = o.settings;
+  std::optional<MaskWriter> masks;
+  if (!o.masks_dir.empty()) {
+    masks.emplace(o.masks_dir, first, seq.width, seq.height);
+    settings.on_missing_pixels = [&](std::size_t f, const mm::enc::MissingPixels& m) { masks->write(f, m); };
+  }
   const std::vector<std::uint8_t> stream = mm::enc::encode_sequence(
-      source, o.settings, stats,
+      source, settings, stats,
       [&](std::size_t done, std::size_t total) { bar.update(int(done), int(total)); });
   mm::io::write_binary_file(o.output, stream);
+  if (masks) masks->finish(settings.disagreement_levels);
   if (!o.stats_path.empty()) mm::io::write_text_file(o.stats_path, stats_json(stats, seq).dump(2) + "\n");
   report_sequence(o, stats);
   return 0;
@@ -192,7 +295,15 @@ int encode(MmencOptions& o) {
   }
   std::size_t first = 0, count = 0;
   if (!segment_of(o, seq, first, count)) return 2;
-  const mm::enc::FrameSource source = source_of(seq, first, count, o.settings.alpha);
+  mm::enc::FrameSource source = source_of(seq, first, count, o.settings.alpha);
+  if (!keyframes_of(o, seq, first, count, o.settings.keyframes)) return 2;
+  if (!o.sent_pixels_dir.empty()) {
+    if (!std::filesystem::is_directory(o.sent_pixels_dir)) {
+      std::fprintf(stderr, "mmenc: --sent-pixels '%s' is not a directory\n", o.sent_pixels_dir.c_str());
+      return 2;
+    }
+    add_sent_pixels(source, o.sent_pixels_dir, first);
+  }
   if (o.bitrate_kbps > 0) {
     if (o.settings.keyframe.lossless) {
       std::fprintf(stderr, "mmenc: --bitrate needs lossy keyframes; drop --lossless\n");
@@ -218,7 +329,12 @@ int encode(MmencOptions& o) {
     std::fprintf(stderr, "mmenc: --alpha is not supported for lattices yet (use --no-lattice)\n");
     return 2;
   }
-  return lattice ? encode_lattice(o, source, bar) : encode_sequence(o, seq, source, bar);
+  if (lattice && source.rendered) {
+    std::fprintf(stderr, "mmenc: %s: a lattice needs every frame rendered (use --no-lattice)\n",
+                 o.input.c_str());
+    return 2;
+  }
+  return lattice ? encode_lattice(o, source, bar) : encode_sequence(o, seq, source, first, bar);
 }
 
 }  // namespace

@@ -137,6 +137,28 @@ void add_segment_options(CLI::App& app, MmencOptions& o) {
                "Print the segments' frame ranges, A:B one a line, and stop (what --jobs would encode)");
 }
 
+// Frames that were not rendered (no file_path): what to render for them.
+void add_render_less_options(CLI::App& app, MmencOptions& o) {
+  mm::enc::SequenceSettings& s = o.settings;
+  app.add_option("--keyframes", o.keyframes_text,
+                 "The keyframes, e.g. 0,9,17,30 or 0-3,8 (input frame numbers, first and last included; "
+                 "mmplan names them). Default with frames that were not rendered (no file_path): the "
+                 "rendered frames");
+  app.add_option("--write-masks", o.masks_dir,
+                 "DIR: for each in-between that was not rendered, DIR/frame_NNNNN.png (255 = render this "
+                 "pixel: morphing cannot make it) and DIR/masks.json with the counts; mmscene --pixels "
+                 "renders them");
+  app.add_option("--disagreement", s.disagreement_levels,
+                 "With --write-masks: a pixel both keyframes see is missing where they differ by more than "
+                 "this, in levels of some channel (view-dependent shading)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 255));
+  app.add_option("--sent-pixels", o.sent_pixels_dir,
+                 "DIR of RGBA PNGs DIR/frame_NNNNN.png (alpha 255 = rendered) for frames that were not "
+                 "rendered: those pixels are sent, lossless or coded, whichever costs less");
+  app.add_flag("--exact-sent-pixels", s.exact_sent_pixels, "Send the --sent-pixels without loss, always");
+}
+
 void add_sequence_options(CLI::App& app, MmencOptions& o, Raw& r) {
   app.add_option("--fps", r.fps_text, "Frame rate, N or N/D")->capture_default_str();
   app.add_option("--stats", o.stats_path, "Write statistics (sizes by part, blocks) as JSON");
@@ -222,6 +244,7 @@ std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& opti
   add_block_and_keyframe_options(app, options, r);
   add_motion_and_patch_options(app, r);
   add_sequence_options(app, options, r);
+  add_render_less_options(app, options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -247,6 +270,11 @@ std::optional<int> parse_mmenc_options(int argc, char** argv, MmencOptions& opti
   }
   if ((options.segments > 0 || options.segment_min > 0) && options.jobs == 0 && !options.print_segments) {
     std::fprintf(stderr, "mmenc: --segments and --segment-min need --jobs or --print-segments\n");
+    return 2;
+  }
+  if ((options.jobs > 0 || options.print_segments) &&
+      !(options.keyframes_text.empty() && options.masks_dir.empty() && options.sent_pixels_dir.empty())) {
+    std::fprintf(stderr, "mmenc: --keyframes, --write-masks and --sent-pixels do not work with --jobs yet\n");
     return 2;
   }
   if (r.alpha && r.patches) {

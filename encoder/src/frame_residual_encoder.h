@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "mm/bitstream/syntax.h"
 #include "mm/common/image.h"
@@ -18,7 +19,7 @@ namespace mm::enc {
 struct FrameResidualDecision {
   double sse_before = 0, sse_after = 0;
   std::size_t bytes = 0;  // of the residual kept
-  int quality = -1;       // the AV1 quality kept; -1: none sent
+  int quality = -1;       // the AV1 quality kept; -1: none sent; -2: lossless
 };
 
 // The residual of `decoded` (the frame as the decoder makes it) against
@@ -30,5 +31,17 @@ std::optional<bs::FrameResidual> choose_frame_residual(std::uint32_t frame_index
                                                        const RgbImage& truth,
                                                        const KeyframeSettings& settings, double lambda,
                                                        FrameResidualDecision& decision);
+
+// Pixels of a frame that was not rendered, rendered afterwards (`sent` where
+// `mask` is nonzero), as a residual over their bounding rectangle: without
+// loss (keyframe codec 0: they decode exactly), or by AV1 at the keyframes'
+// quality or coarser, or not at all, whichever costs least in squared error
+// against them plus `lambda` times the bits (elsewhere the synthesis is all
+// that is known, so error counts against it). `exact`: without loss.
+std::optional<bs::FrameResidual> choose_sent_pixels(std::uint32_t frame_index, const RgbImage& decoded,
+                                                    const RgbImage& sent,
+                                                    const std::vector<std::uint8_t>& mask,
+                                                    const KeyframeSettings& settings, double lambda,
+                                                    bool exact, FrameResidualDecision& decision);
 
 }  // namespace mm::enc

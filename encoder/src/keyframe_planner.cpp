@@ -131,9 +131,10 @@ KeyframePlan walk_keyframes(const FrameSource& source, const std::function<void(
 
 }  // namespace
 
-KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& settings) {
+KeyframePlan plan_listed(const FrameSource& source, const SequenceSettings& settings,
+                         const std::vector<std::size_t>& keys) {
   KeyframePlan plan;
-  plan.keys = keyframe_positions(source.frame_count, settings.keyint);
+  plan.keys = keys;
   FrameCache cache(source);
   for (std::size_t i = 0; i + 1 < plan.keys.size(); ++i)
     plan.arcs.push_back(encode_between(cache, source, plan.keys[i], plan.keys[i + 1], settings));

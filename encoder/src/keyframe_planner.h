@@ -25,8 +25,10 @@ struct KeyframePlan {
   std::size_t arcs_tried = 0;
 };
 
-// Fixed spacing: keyframes every `keyint` frames and at the last frame.
-KeyframePlan plan_fixed(const FrameSource& source, const SequenceSettings& settings);
+// Keyframes at `keys` (increasing, from 0 to the last frame), e.g. every
+// keyint frames (keyframe_positions).
+KeyframePlan plan_listed(const FrameSource& source, const SequenceSettings& settings,
+                         const std::vector<std::size_t>& keys);
 
 // The price of bits against squared error, and what a keyframe costs.
 struct KeyframePrice {

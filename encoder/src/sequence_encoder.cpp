@@ -8,14 +8,17 @@
 
 #include "frame_residual_encoder.h"
 #include "hole_patch_encoder.h"
+#include "inbetween_synthesis.h"
 #include "keyframe_chain.h"
 #include "keyframe_planner.h"
+#include "missing_pixels.h"
 #include "mm/analysis/metrics.h"
 #include "mm/bitstream/alpha_mask.h"
 #include "mm/bitstream/predicted_keyframe.h"
 #include "mm/bitstream/stream.h"
 #include "mm/core/hole_patch_decoder.h"
 #include "mm/core/keyframe_decoder.h"
+#include "mm/core/predicted_keyframe.h"
 #include "mm/core/synthesize.h"
 #include "planar_sequence.h"
 #include "record_fields.h"
@@ -127,6 +130,7 @@ std::vector<EncodedKeyframe> code_keyframes(const FrameSource& source, const Key
 struct FrameCorrections {
   std::optional<bs::HolePatch> patch;
   std::optional<bs::FrameResidual> residual;
+  bool sent = false;  // the residual carries pixels rendered after encoding
 };
 using Corrections = std::vector<FrameCorrections>;  // by frame; may be empty
 
@@ -137,13 +141,23 @@ struct CodedSequence {
   std::vector<double> frame_sse;
 };
 
-// The RGB PSNR of the whole sequence (its summed squared error), or NaN when
-// a frame was not measured.
-double sequence_psnr(const std::vector<double>& frame_sse, int width, int height) {
+// The summed squared error of the frames that were rendered (the others
+// have no truth to measure against), NaN when one of them was not measured.
+double rendered_sse(const FrameSource& source, const std::vector<double>& frame_sse, std::size_t& frames) {
   double total = 0;
-  for (double e : frame_sse) total += e;
+  frames = 0;
+  for (std::size_t f = 0; f < frame_sse.size(); ++f)
+    if (is_rendered(source, f)) total += frame_sse[f], ++frames;
+  return total;
+}
+
+// The RGB PSNR of the sequence's rendered frames (their summed squared
+// error), or NaN when a frame was not measured.
+double sequence_psnr(const FrameSource& source, const std::vector<double>& frame_sse) {
+  std::size_t frames = 0;
+  const double total = rendered_sse(source, frame_sse, frames);
   if (std::isnan(total)) return total;
-  const double samples = 3.0 * double(width) * double(height) * double(frame_sse.size());
+  const double samples = 3.0 * double(source.width) * double(source.height) * double(frames);
   return total == 0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 * samples / total);
 }
 
@@ -204,7 +218,9 @@ void write_face_frame(bs::StreamWriter& writer, std::size_t f, std::size_t i, co
     record.hole_patch_count |= bs::kFramePatched;
   }
   if (f < corrections.size() && corrections[f].residual) {
-    stats.bytes_residuals += bytes_written(writer, [&] { writer.residual(*corrections[f].residual); });
+    const std::size_t bytes = bytes_written(writer, [&] { writer.residual(*corrections[f].residual); });
+    stats.bytes_residuals += bytes;
+    if (corrections[f].sent) stats.bytes_sent_pixels += bytes;
     record.hole_patch_count |= bs::kFrameResidual;
   }
   stats.bytes_other += bytes_written(writer, [&] { writer.frame(record); });
@@ -248,7 +264,7 @@ std::vector<std::uint8_t> write_stream(const FrameSource& source, const Sequence
   header.alpha = settings.alpha;
   bs::StreamWriter writer(header);
   stats.bytes_keyframes = stats.bytes_maps = stats.bytes_other = stats.bytes_holes = 0;
-  stats.bytes_residuals = 0;
+  stats.bytes_residuals = stats.bytes_sent_pixels = 0;
   stats.bytes_predicted_keyframes = 0;
   stats.blocks = stats.block_pixels = stats.quadratic_blocks = stats.projective_faces = 0;
   stats.planar_faces = stats.geometry_blocks = 0;
@@ -278,6 +294,7 @@ void tail_sse(const FrameSource& source, const KeyframePlan& plan,
   RgbImage truth;
   DepthImage depth;
   for (std::size_t f = plan.keys.back() + 1; f < source.frame_count; ++f) {
+    if (!is_rendered(source, f)) continue;
     source.load(f, truth, depth);
     frame_sse[f] = analysis::squared_error(last, truth);
   }
@@ -290,9 +307,33 @@ struct CorrectionPrices {
   double residual_lambda = 0;
 };
 
+// The residual that carries frame `f`'s sent pixels (`mask` nonzero in
+// `color`) onto its synthesis `out`, which it then updates.
+std::optional<bs::FrameResidual> send_pixels(std::size_t f, RgbImage& out, const RgbImage& color,
+                                             const std::vector<std::uint8_t>& mask,
+                                             const KeyframeSettings& ks, const SequenceSettings& settings,
+                                             const CorrectionPrices& price, SequenceStats& stats) {
+  if (color.width != out.width || color.height != out.height || mask.size() != out.pixels.size() / 3)
+    throw std::invalid_argument("frame " + std::to_string(f) + ": sent pixels do not match the frame size");
+  FrameResidualDecision decision;
+  // Priced like the other residuals; lossless keyframes, or none measured,
+  // leave only the exact coding.
+  std::optional<bs::FrameResidual> r =
+      choose_sent_pixels(std::uint32_t(f), out, color, mask, ks, price.residual_lambda,
+                         settings.exact_sent_pixels || price.residual_lambda <= 0, decision);
+  stats.sent_pixel_frames += r.has_value();
+  for (std::uint8_t m : mask) stats.sent_pixels += m != 0;
+  stats.residual_frames += r.has_value();
+  std::string error;
+  if (r && !core::add_frame_residual(*r, out, error))
+    throw std::runtime_error("frame " + std::to_string(f) + ": sent pixels do not decode: " + error);
+  return r;
+}
+
 // The hole patches and residuals of every in-between, judged on what the
 // decoder will show: synthesis from the decoded keyframes, then the patch,
-// then the residual over what the patch leaves.
+// then the residual over what the patch leaves. A frame that was not
+// rendered gets only the pixels rendered for it afterwards, if any.
 Corrections plan_corrections(const FrameSource& source, const SequenceSettings& settings,
                              const KeyframeSettings& ks, const KeyframePlan& plan,
                              const std::vector<EncodedKeyframe>& coded,
@@ -301,60 +342,56 @@ Corrections plan_corrections(const FrameSource& source, const SequenceSettings& 
                              const std::function<void(std::size_t)>& done) {
   Corrections corrections(source.frame_count);
   stats.patch_candidates = stats.patched_frames = stats.patch_tiles = stats.residual_frames = 0;
-  if (plan.arcs.empty()) return corrections;
-  RgbImage mosaic;
-  RgbImage truth;
+  stats.sent_pixel_frames = stats.sent_pixels = 0;
+  RgbImage mosaic, truth;
   DepthImage depth;
-  core::SynthesisScratch scratch;
-  core::SynthesisOptions options;
-  options.resampling = settings.bilinear ? core::Resampling::bilinear : core::Resampling::nearest;
-  RgbImage out;
-  std::vector<std::uint8_t> holes(std::size_t(source.width) * std::size_t(source.height));
-  DecodedKeyframes keyframes(coded, geometry, source.width, source.height);
-  std::vector<RgbImage> decoded(2);
-  for (std::size_t k = 0; k + 1 < plan.keys.size(); ++k) {
-    for (std::size_t s = 0; s < 2; ++s) decoded[s] = keyframes.get(k + s);
-    const RgbImage* sources[2] = {&decoded[0], &decoded[1]};
-    const ArcEncoding& arc = plan.arcs[k];
-    for (std::size_t f = plan.keys[k] + 1; f < plan.keys[k + 1]; ++f) {
-      const std::size_t i = f - plan.keys[k] - 1;
-      const auto* exact = bs::uses_projective_params(arc.face.motion_model) ? &arc.projective[i] : nullptr;
-      const core::SynthesisStats st = core::synthesize(
-          arc.face, sources, core::face_params(arc.face, arc.t[i], exact), options, scratch, out);
-      // A hole: no source's block reached the pixel, so the fill guessed. (A
-      // face without blocks copies source 0 and has none.)
-      std::fill(holes.begin(), holes.end(), std::uint8_t{0});
-      if (!st.copied) {
-        const core::Layer &l0 = scratch.canvas.layer(0), &l1 = scratch.canvas.layer(1);
-        for (std::size_t p = 0; p < holes.size(); ++p) holes[p] = !l0.covered[p] && !l1.covered[p];
-      }
-      source.load(f, truth, depth);
-      FrameCorrections& c = corrections[f];
-      if (price.patches) {
-        HolePatchDecision decision;
-        c.patch =
-            choose_hole_patch(std::uint32_t(f), out, truth, settings.patch_any_tile ? nullptr : holes.data(),
-                              ks, price.patch, settings.patch_tile_log2, decision);
-        stats.patch_candidates += decision.candidates;
-        if (c.patch) {
-          ++stats.patched_frames;
-          stats.patch_tiles += c.patch->tiles.size();
-          std::string error;
-          if (!core::apply_hole_patch(*c.patch, out, mosaic, error))
-            throw std::runtime_error("frame " + std::to_string(f) + ": hole patch does not decode: " + error);
-        }
-      }
-      if (price.residuals) {
-        FrameResidualDecision decision;
-        c.residual = choose_frame_residual(std::uint32_t(f), out, truth, ks, price.residual_lambda, decision);
-        stats.residual_frames += c.residual.has_value();
-        frame_sse[f] = decision.sse_after;
-      } else {
-        frame_sse[f] = analysis::squared_error(out, truth);
-      }
-      if (done) done(f);
-    }
-  }
+  std::vector<std::uint8_t> holes(std::size_t(source.width) * std::size_t(source.height)), sent_mask;
+  synthesize_inbetweens(source, settings, plan, coded, geometry,
+                        [&](std::size_t f, RgbImage& out, const core::SynthesisStats& st,
+                            const core::SynthesisScratch& scratch) {
+                          FrameCorrections& c = corrections[f];
+                          if (!is_rendered(source, f)) {
+                            if (source.sent_pixels && source.sent_pixels(f, truth, sent_mask))
+                              c.residual = send_pixels(f, out, truth, sent_mask, ks, settings, price, stats);
+                            c.sent = c.residual.has_value();
+                            if (done) done(f);
+                            return;
+                          }
+                          // A hole: no source's block reached the pixel, so the fill guessed. (A
+                          // face without blocks copies source 0 and has none.)
+                          std::fill(holes.begin(), holes.end(), std::uint8_t{0});
+                          if (!st.copied) {
+                            const core::Layer &l0 = scratch.canvas.layer(0), &l1 = scratch.canvas.layer(1);
+                            for (std::size_t p = 0; p < holes.size(); ++p)
+                              holes[p] = !l0.covered[p] && !l1.covered[p];
+                          }
+                          source.load(f, truth, depth);
+                          if (price.patches) {
+                            HolePatchDecision decision;
+                            c.patch = choose_hole_patch(std::uint32_t(f), out, truth,
+                                                        settings.patch_any_tile ? nullptr : holes.data(), ks,
+                                                        price.patch, settings.patch_tile_log2, decision);
+                            stats.patch_candidates += decision.candidates;
+                            if (c.patch) {
+                              ++stats.patched_frames;
+                              stats.patch_tiles += c.patch->tiles.size();
+                              std::string error;
+                              if (!core::apply_hole_patch(*c.patch, out, mosaic, error))
+                                throw std::runtime_error("frame " + std::to_string(f) +
+                                                         ": hole patch does not decode: " + error);
+                            }
+                          }
+                          if (price.residuals) {
+                            FrameResidualDecision decision;
+                            c.residual = choose_frame_residual(std::uint32_t(f), out, truth, ks,
+                                                               price.residual_lambda, decision);
+                            stats.residual_frames += c.residual.has_value();
+                            frame_sse[f] = decision.sse_after;
+                          } else {
+                            frame_sse[f] = analysis::squared_error(out, truth);
+                          }
+                          if (done) done(f);
+                        });
   return corrections;
 }
 
@@ -374,11 +411,39 @@ HolePatchPrice measure_rd_price(const FrameSource& source, SequenceSettings& set
   return price;
 }
 
-// Where the keyframes go: every keyint frames, by rate and distortion, or
-// where the in-betweens would fall below the PSNR target.
+std::vector<std::size_t> rendered_frames(const FrameSource& source) {
+  std::vector<std::size_t> frames;
+  for (std::size_t f = 0; f < source.frame_count; ++f)
+    if (is_rendered(source, f)) frames.push_back(f);
+  return frames;
+}
+
+// Keyframes need their pixels: `keys`, once checked that each was rendered.
+std::vector<std::size_t> rendered_keys(const FrameSource& source, const std::vector<std::size_t>& keys) {
+  std::string missing;
+  std::size_t count = 0;
+  for (std::size_t f : keys)
+    if (!is_rendered(source, f) && ++count <= 8) missing += (missing.empty() ? "" : ", ") + std::to_string(f);
+  if (count > 0)
+    throw std::invalid_argument(std::to_string(count) + " keyframe(s) were not rendered (frame " + missing +
+                                (count > 8 ? ", ..." : "") +
+                                "): render them, or choose keyframes among the rendered frames");
+  return keys;
+}
+
+// Where the keyframes go: where the caller says; every keyint frames; by
+// rate and distortion; or where the in-betweens would fall below the PSNR
+// target. Both searches judge in-betweens by their pixels, so when some were
+// not rendered, the rendered frames are the keyframes.
 KeyframePlan plan_keyframes(const FrameSource& source, const SequenceSettings& settings,
                             const KeyframePrice& price, const std::function<void(std::size_t)>& planned) {
-  if (!settings.adaptive_keyframes) return plan_fixed(source, settings);
+  if (!settings.keyframes.empty())
+    return plan_listed(source, settings, rendered_keys(source, settings.keyframes));
+  if (settings.adaptive_keyframes && rendered_frames(source).size() < source.frame_count)
+    return plan_listed(source, settings, rendered_frames(source));
+  if (!settings.adaptive_keyframes)
+    return plan_listed(source, settings,
+                       rendered_keys(source, keyframe_positions(source.frame_count, settings.keyint)));
   if (settings.rd_keyframes) return plan_rate_distortion(source, settings, price, planned);
   return plan_adaptive(source, settings, planned);
 }
@@ -391,6 +456,7 @@ void record_plan(const FrameSource& source, const SequenceSettings& settings, co
   stats.keyframe_indices = plan.keys;
   stats.arcs_tried = plan.arcs_tried;
   stats.keyframe_quality = settings.keyframe.lossless ? -1 : settings.keyframe.quality;
+  stats.rendered_frames = rendered_frames(source).size();
 }
 
 void check_settings(const FrameSource& source, const SequenceSettings& settings) {
@@ -405,6 +471,35 @@ void check_settings(const FrameSource& source, const SequenceSettings& settings)
     throw std::invalid_argument("a PSNR target needs a stream without alpha");
   if (settings.alpha && settings.hole_patches)
     throw std::invalid_argument("a stream with alpha has no hole patches (a sprite's holes are transparent)");
+  const std::vector<std::size_t>& keys = settings.keyframes;
+  const std::size_t last = source.frame_count - 1;
+  if (!keys.empty() && (keys.front() != 0 || keys.back() != last ||
+                        std::adjacent_find(keys.begin(), keys.end(), std::greater_equal<>()) != keys.end()))
+    throw std::invalid_argument("the keyframes must increase from frame 0 to the last frame, " +
+                                std::to_string(last));
+  for (std::size_t f : {std::size_t{0}, last})
+    if (!is_rendered(source, f))
+      throw std::invalid_argument(
+          "frame " + std::to_string(f) +
+          " was not rendered: the first and last frames are keyframes and need colour");
+  if (settings.alpha && rendered_frames(source).size() < source.frame_count)
+    throw std::invalid_argument("a stream with alpha needs every frame rendered");
+}
+
+// Each in-between that was not rendered, with what morphing cannot make of
+// it in the stream as coded, for the caller to render.
+void report_missing_pixels(const FrameSource& source, const SequenceSettings& settings,
+                           const KeyframePlan& plan, const std::vector<EncodedKeyframe>& coded,
+                           const std::vector<bs::NodeGeometry>& geometry, SequenceStats& stats) {
+  stats.missing_pixels = 0;
+  synthesize_inbetweens(
+      source, settings, plan, coded, geometry,
+      [&](std::size_t f, RgbImage&, const core::SynthesisStats& st, const core::SynthesisScratch& scratch) {
+        if (is_rendered(source, f)) return;
+        const MissingPixels m = missing_pixels(st, scratch, settings.disagreement_levels);
+        stats.missing_pixels += m.total;
+        settings.on_missing_pixels(f, m);
+      });
 }
 
 }  // namespace
@@ -448,7 +543,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
     c.frame_sse.assign(source.frame_count, std::nan(""));
     c.keyframes = code_keyframes(source, plan, geometry, ks, settings, lambda, stats, c.frame_sse, keyed);
     // Residuals need the in-betweens synthesised; so does measuring them.
-    if (patches_wanted || residuals || measuring || residuals_wanted) {
+    if (patches_wanted || residuals || measuring || residuals_wanted || source.sent_pixels) {
       const CorrectionPrices prices{patches_wanted, residuals, price, residual_lambda};
       c.corrections = plan_corrections(source, settings, ks, plan, c.keyframes, geometry, prices, stats,
                                        c.frame_sse, corrected);
@@ -466,7 +561,8 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
       const KeyframeSettings& at = i == 0 ? ks : other;
       const CodedSequence c =
           code_with(at, i == 0 ? lambda : keyframe_lambda(source, at, 0), false, 0, {}, {});
-      for (double e : c.frame_sse) sse[i] += e;
+      std::size_t frames = 0;
+      sse[i] = rendered_sse(source, c.frame_sse, frames);
       SequenceStats scratch;
       bits[i] =
           8.0 *
@@ -495,7 +591,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
       ks.quality = (lo + hi) / 2;
       coded = code_at(ks, keyframe_lambda(source, ks, 0), {}, {});
       report(std::min(total, total * (8 + ++step) / 16));
-      if (sequence_psnr(coded.frame_sse, source.width, source.height) >= settings.target_psnr) {
+      if (sequence_psnr(source, coded.frame_sse) >= settings.target_psnr) {
         best = std::move(coded);
         best_stats = stats;
         best_quality = ks.quality;
@@ -548,7 +644,9 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
   }
   std::vector<std::uint8_t> bytes =
       write_stream(source, settings, plan, coded.keyframes, geometry, stats, coded.corrections);
-  stats.encoder_psnr = sequence_psnr(coded.frame_sse, source.width, source.height);
+  stats.encoder_psnr = sequence_psnr(source, coded.frame_sse);
+  if (settings.on_missing_pixels)
+    report_missing_pixels(source, settings, plan, coded.keyframes, geometry, stats);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report(total);
   return bytes;

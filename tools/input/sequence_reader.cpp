@@ -82,8 +82,10 @@ Field camera_field(const json& frame, const Context& frame_ctx, const json& root
   frame_ctx.fail("missing field " + quoted(key) + " (neither in the frame nor at top level)");
 }
 
+// An image the frame names; empty when the field is absent (a frame that was
+// not rendered, issue 18: only its camera is known).
 fs::path file_field(const json& frame, const std::string& key, const fs::path& base, const Context& ctx) {
-  if (!frame.contains(key)) ctx.fail("missing field " + quoted(key));
+  if (!frame.contains(key)) return {};
   const json& v = frame.at(key);
   if (!v.is_string() || v.get<std::string>().empty())
     ctx.fail("field " + quoted(key) + " is not a non-empty string");
@@ -201,6 +203,8 @@ SequenceInfo read_json(const fs::path& transforms_json, bool cameras_only) {
     if (!cameras_only) {
       info.image_path = file_field(frame, "file_path", base, ctx);
       info.depth_path = file_field(frame, "depth_file_path", base, ctx);
+      if (info.rendered() && info.depth_path.empty())
+        ctx.fail("missing field \"depth_file_path\": a frame with colour needs its depth");
     }
     int width = 0, height = 0;
     if (cameras_only && !(has("w") && has("h"))) {
@@ -209,10 +213,15 @@ SequenceInfo read_json(const fs::path& transforms_json, bool cameras_only) {
       const Field w = field("w"), h = field("h");
       width = integer(w.value, "w", w.ctx, 1);
       height = integer(h.value, "h", h.ctx, 1);
+    } else if (info.image_path.empty() && info.depth_path.empty()) {
+      ctx.fail(
+          "missing fields \"file_path\" and \"w\"/\"h\": a frame that was not rendered "
+          "needs the image size");
     } else {
-      // NeRF-synthetic files omit the size: it is the colour image's.
+      // NeRF-synthetic files omit the size: it is the colour image's (or,
+      // for a frame whose colour was not rendered, its depth's).
       try {
-        std::tie(width, height) = io::image_size(info.image_path);
+        std::tie(width, height) = io::image_size(info.image_path.empty() ? info.depth_path : info.image_path);
       } catch (const io::ImageError& e) {
         ctx.fail(e.what());
       }
@@ -266,36 +275,34 @@ SequenceInfo read_cameras(const fs::path& transforms_json) {
   return read_json(transforms_json, true);
 }
 
-FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {
-  const Context ctx(seq.json_path, index);
+namespace {
+
+void check_size(const SequenceInfo& seq, const Context& ctx, const fs::path& path, int w, int h) {
+  if (w != seq.width || h != seq.height)
+    ctx.fail(path.string() + ": size mismatch: is " + size_string(w, h) + ", expected " +
+             size_string(seq.width, seq.height));
+}
+
+const FrameInfo& frame_info(const SequenceInfo& seq, std::size_t index, const Context& ctx) {
   if (index >= seq.frames.size())
     ctx.fail("frame index out of range (the sequence has " + std::to_string(seq.frames.size()) + " frames)");
-  const FrameInfo& info = seq.frames[index];
+  return seq.frames[index];
+}
 
-  FrameData out;
+// The depth file as planar depth, sky where it is 0, inf or beyond `far`.
+DepthImage read_planar_depth(const SequenceInfo& seq, const FrameInfo& info, const Context& ctx) {
+  if (info.depth_path.empty()) ctx.fail("no \"depth_file_path\": the frame's depth was not rendered");
+  DepthImage depth;
   try {
-    if (alpha) {
-      if (!io::read_rgba8(info.image_path, out.color, out.alpha))
-        ctx.fail(info.image_path.string() + ": the image has no alpha channel");
-    } else {
-      out.color = io::read_rgb8(info.image_path);
-    }
-    out.depth = io::read_depth(info.depth_path);
+    depth = io::read_depth(info.depth_path);
   } catch (const io::ImageError& e) {
     ctx.fail(e.what());  // already starts with the image's path
   }
-  const auto check_size = [&](const fs::path& path, int w, int h) {
-    if (w != seq.width || h != seq.height)
-      ctx.fail(path.string() + ": size mismatch: is " + size_string(w, h) + ", expected " +
-               size_string(seq.width, seq.height));
-  };
-  check_size(info.image_path, out.color.width, out.color.height);
-  check_size(info.depth_path, out.depth.width, out.depth.height);
-
+  check_size(seq, ctx, info.depth_path, depth.width, depth.height);
   const Intrinsics& k = info.camera.k;
-  for (int y = 0; y < out.depth.height; ++y) {
-    for (int x = 0; x < out.depth.width; ++x) {
-      float& value = out.depth.at(x, y);
+  for (int y = 0; y < depth.height; ++y) {
+    for (int x = 0; x < depth.width; ++x) {
+      float& value = depth.at(x, y);
       const double d = double(value) * seq.depth_scale;
       const auto pixel_fail = [&](const std::string& what) {
         std::ostringstream s;
@@ -319,6 +326,29 @@ FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {
       value = z > seq.far ? kSkyDepth : static_cast<float>(z);
     }
   }
+  return depth;
+}
+
+}  // namespace
+
+FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {
+  const Context ctx(seq.json_path, index);
+  const FrameInfo& info = frame_info(seq, index, ctx);
+  if (info.image_path.empty()) ctx.fail("no \"file_path\": the frame's colour was not rendered");
+
+  FrameData out;
+  try {
+    if (alpha) {
+      if (!io::read_rgba8(info.image_path, out.color, out.alpha))
+        ctx.fail(info.image_path.string() + ": the image has no alpha channel");
+    } else {
+      out.color = io::read_rgb8(info.image_path);
+    }
+  } catch (const io::ImageError& e) {
+    ctx.fail(e.what());  // already starts with the image's path
+  }
+  check_size(seq, ctx, info.image_path, out.color.width, out.color.height);
+  out.depth = read_planar_depth(seq, info, ctx);
   // Not part of the object: never tracked, shown as nothing.
   for (std::size_t i = 0; i < out.alpha.size(); ++i)
     if (out.alpha[i] == 0) {
@@ -326,6 +356,11 @@ FrameData load_frame(const SequenceInfo& seq, std::size_t index, bool alpha) {
       std::fill_n(&out.color.pixels[3 * i], 3, std::uint8_t{0});
     }
   return out;
+}
+
+DepthImage load_depth(const SequenceInfo& seq, std::size_t index) {
+  const Context ctx(seq.json_path, index);
+  return read_planar_depth(seq, frame_info(seq, index, ctx), ctx);
 }
 
 }  // namespace mm::input

@@ -24,8 +24,11 @@ class InputError : public std::runtime_error {
 enum class DepthKind { planar, ray };
 
 struct FrameInfo {
-  std::filesystem::path image_path;  // resolved against the json's directory
+  // Resolved against the json's directory; empty when the frame names none:
+  // a frame that was not rendered (no colour), or whose depth was not either.
+  std::filesystem::path image_path;
   std::filesystem::path depth_path;
+  bool rendered() const { return !image_path.empty(); }
   Camera camera;
   int lattice_col = -1;  // from "lattice_index": [col, row], for 2D lattices
   int lattice_row = -1;
@@ -50,16 +53,22 @@ struct FrameData {
   std::vector<std::uint8_t> alpha;
 };
 
-// Parses and validates transforms.json only; images are read per frame.
+// Parses and validates transforms.json only; images are read per frame. A
+// frame without "file_path" is a camera (and, with "depth_file_path", its
+// depth): it was not rendered, and the encoder synthesises it.
 SequenceInfo read_sequence(const std::filesystem::path& transforms_json);
 // The cameras of a transforms.json-style file alone (mmdec --camera, mmscene
 // --cameras): frames need no file_path or depth_file_path (image_path and
 // depth_path stay empty), and the size must then be given ("w", "h").
 SequenceInfo read_cameras(const std::filesystem::path& transforms_json);
 
-// Reads and validates frame `index`'s colour and depth.
+// Reads and validates frame `index`'s colour and depth (an error for a frame
+// without either).
 // `alpha`: also its alpha channel (a sprite; an image without one is an
 // error).
 FrameData load_frame(const SequenceInfo& sequence, std::size_t index, bool alpha = false);
+// Frame `index`'s depth alone, as planar depth (a frame whose colour was not
+// rendered may still have it: depth is a cheap pass).
+DepthImage load_depth(const SequenceInfo& sequence, std::size_t index);
 
 }  // namespace mm::input

@@ -2,6 +2,8 @@
 // and one EXR per frame. Shared by the mmscene tool, tests and benchmarks.
 #pragma once
 
+#include "common/frame_list.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -37,9 +39,8 @@ struct SubsetReport {
   int frames_rendered = 0;
 };
 
-// Parses "0,8,16" or "0-4,9" (ranges inclusive) into sorted unique indices in
-// [0, frame_count); nullopt and `error` (naming no option) if it is not.
-std::optional<std::vector<int>> parse_frame_list(const std::string& text, int frame_count, std::string& error);
+// "0,8,16" or "0-4,9", as every tool takes frame lists (common/frame_list.h).
+using cli::parse_frame_list;
 
 struct SequenceSettings {
   PathKind path = PathKind::orbit;

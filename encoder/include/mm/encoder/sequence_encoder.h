@@ -13,6 +13,14 @@
 
 namespace mm::enc {
 
+// What morphing cannot make in a frame that was not rendered: a byte per
+// pixel (row-major), 0 where the synthesis stands, else a set of reasons.
+struct MissingPixels {
+  static constexpr std::uint8_t kHole = 1, kDisagree = 2;
+  std::vector<std::uint8_t> reasons;
+  std::size_t holes = 0, disagree = 0, total = 0;  // pixels; total: any reason
+};
+
 struct SequenceSettings {
   int keyint = 8;
   // --keyint auto: keyframes only where the in-betweens would otherwise
@@ -87,6 +95,21 @@ struct SequenceSettings {
   // the residuals' too) whose stream, as a decoder will show it, reaches this
   // RGB PSNR over the whole sequence. Needs lossy keyframes and no size target.
   double target_psnr = 0;
+  // Explicit keyframe positions (--keyframes): increasing, from 0 to the
+  // last frame; they replace keyint and the planners. Empty: by keyint, or,
+  // when the source has frames that were not rendered, the rendered frames.
+  std::vector<std::size_t> keyframes;
+  // Frames that were not rendered (issue 18): with on_missing_pixels, each
+  // such in-between's pixels that morphing cannot make, judged on the
+  // stream as coded: holes (no block reached them), and pixels both sources
+  // see that differ by more than disagreement_levels in some channel (view-
+  // dependent shading, or a surface one source sees wrongly).
+  std::function<void(std::size_t frame, const MissingPixels&)> on_missing_pixels;
+  int disagreement_levels = 24;
+  // Pixels rendered after encoding (FrameSource::sent_pixels) are coded
+  // without loss where true; otherwise losslessly or by AV1, whichever costs
+  // less at the residuals' exchange rate.
+  bool exact_sent_pixels = false;
 };
 
 // What the encoder needs of the input, frame by frame.
@@ -100,6 +123,14 @@ struct FrameSource {
   std::function<void(std::size_t, RgbImage&, DepthImage&)> load;
   // Lattice position of a frame, for the informative node record.
   std::function<std::pair<int, int>(std::size_t)> lattice;
+  // Whether a frame's colour was rendered (empty: every frame's was). A
+  // frame that was not is only a camera: it cannot be a keyframe, the
+  // encoder never loads it, and no PSNR counts it.
+  std::function<bool(std::size_t)> rendered;
+  // Pixels of a frame that was not rendered, rendered afterwards (the
+  // missing pixels): `color` holds them where `mask` is nonzero. False when
+  // the frame has none. Empty: no frame has any.
+  std::function<bool(std::size_t, RgbImage& color, std::vector<std::uint8_t>& mask)> sent_pixels;
 };
 
 struct SequenceStats {
@@ -125,6 +156,11 @@ struct SequenceStats {
   // The stream's RGB PSNR against the input as the encoder computed it (every
   // frame as a decoder shows it); NaN when the in-betweens were not synthesised.
   double encoder_psnr = 0;
+  // Frames whose colour was rendered; and, of the others, the frames given
+  // sent pixels, those pixels, and the RESD chunks that carry them (also in
+  // bytes_residuals and residual_frames).
+  std::size_t rendered_frames = 0, sent_pixel_frames = 0, sent_pixels = 0, bytes_sent_pixels = 0;
+  std::size_t missing_pixels = 0;  // with on_missing_pixels: summed over its frames
   double seconds = 0;
   std::vector<std::size_t> keyframe_indices;
 };
