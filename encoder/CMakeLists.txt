@@ -21,7 +21,11 @@ add_library(mm_encoder STATIC
   src/priority.cpp
   src/projective_model.cpp
   src/quadtree.cpp
+  src/render_planner.cpp
+  src/render_visibility.cpp
   src/sequence_encoder.cpp
+  src/sequence_keyframes.cpp
+  src/sequence_writer.cpp
   src/trajectory_fit.cpp)
 target_include_directories(mm_encoder PUBLIC include PRIVATE src)
 find_package(PkgConfig REQUIRED)

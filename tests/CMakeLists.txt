@@ -206,3 +206,10 @@ mm_add_test(scene_subset_test SOURCES scene_subset_test.cpp LIBS mm_scene)
 add_test(NAME mmscene_subset_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmscene_subset_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmscene_subset_work)
 set_tests_properties(mmscene_subset_cli PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# Rendering less (issue 18): the render planner (keyframes to render in full,
+# unseen pixels of the in-betweens) and mmplan from the command line.
+mm_add_test(render_planner_test SOURCES render_planner_test.cpp LIBS mm_encoder mm_scene)
+add_test(NAME mmplan_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmplan_cli_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmplan_cli_work)
+set_tests_properties(mmplan_cli PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -179,6 +179,44 @@ TEST(RenderLess, MasksHoldThePixelsMorphingGetsWrong) {
   EXPECT_GT(holes, 0u);
 }
 
+// With each in-between's depth from a cheap pass, the masks also hold the
+// surfaces neither keyframe sees, found from geometry rather than from the
+// codec's coverage. On this walk that adds pixels but none of those off by
+// more than 48 levels: the codec's holes already hold the disocclusions.
+TEST(RenderLess, DepthOfTheInBetweensFindsWhatNoKeyframeSees) {
+  const Scene& scene = walk_scene();
+  mm::enc::SequenceSettings settings;
+  settings.adaptive_keyframes = true;
+  settings.keyframe.lossless = false;
+  const Encoded without = encode(sparse_source(scene), settings);
+  mm::enc::FrameSource source = sparse_source(scene);
+  source.depth_only = [&scene](std::size_t f, mm::DepthImage& depth) {
+    depth = scene.seq->frames[f].depth;
+    return true;
+  };
+  const Encoded with = encode(source, settings);
+  const MaskCoverage a = coverage(scene, without), b = coverage(scene, with);
+  std::size_t unseen = 0, unseen_and_hole = 0;
+  for (const auto& [f, m] : with.missing) {
+    unseen += m.unseen;
+    for (std::uint8_t r : m.reasons)
+      unseen_and_hole += (r & MissingPixels::kUnseen) && (r & MissingPixels::kHole);
+    // The codec's own reasons are unchanged; depth only adds.
+    for (std::size_t p = 0; p < m.reasons.size(); ++p)
+      ASSERT_EQ(m.reasons[p] & 3, without.missing.at(f).reasons[p]) << "frame " << f << " pixel " << p;
+  }
+  std::printf(
+      "with depth: masked %zu (%zu unseen, %zu of them holes too); off by > %d masked %zu of %zu; "
+      "worst unmasked %d\n",
+      b.masked, unseen, unseen_and_hole, kBound, b.bad_masked, b.bad, b.worst_unmasked);
+  // Two independent judges of disocclusion, the codec's coverage and the
+  // geometry, mostly agree (measured: 70 % of unseen pixels are holes).
+  EXPECT_GT(unseen, 0u);
+  EXPECT_GE(double(unseen_and_hole), 0.5 * double(unseen));
+  EXPECT_GE(b.bad_masked, a.bad_masked);
+  EXPECT_LE(b.worst_unmasked, a.worst_unmasked);
+}
+
 TEST(RenderLess, SentPixelsDecodeExactly) {
   const Scene& scene = walk_scene();
   mm::enc::SequenceSettings settings;

@@ -1,10 +1,13 @@
 // Rendering less (issue 18): a subset of pixels (render_museum with a mask),
-// the rays it casts, and the optional view-dependent material (--glossy).
+// the rays it casts, the depth-only pass, and the optional view-dependent
+// material (--glossy).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "mm/scene/camera_path.h"
@@ -111,6 +114,51 @@ TEST(SceneSubset, MaskedPixelsEqualTheFullRenderAndNothingElseIsRendered) {
   EXPECT_EQ(none.rays, 0u);
   EXPECT_THROW(mm::scene::render_museum(path_camera(mm::scene::PathKind::orbit, 9, 4, w, h), s,
                                         std::vector<std::uint8_t>(5, 255)),
+               std::invalid_argument);
+}
+
+// The cheap depth pass (mmscene --depth-only): the same depth, bit for bit,
+// as the full render whatever the colour settings, one ray per pixel.
+TEST(SceneSubset, DepthOnlyIsTheFullRendersDepthExactlyWithOneRayPerPixel) {
+  const int w = 96, h = 56;
+  struct Case {
+    mm::scene::PathKind path;
+    int frame, k;
+    bool sky, glossy, sprite;
+  };
+  for (const Case& c : {Case{mm::scene::PathKind::walk, 2, 1, false, false, false},
+                        Case{mm::scene::PathKind::walk, 4, 3, true, false, false},
+                        Case{mm::scene::PathKind::orbit, 7, 2, false, true, false},
+                        Case{mm::scene::PathKind::orbit, 3, 3, true, true, false},
+                        Case{mm::scene::PathKind::orbit, 5, 2, false, false, true}}) {
+    const mm::Camera cam = path_camera(c.path, 9, c.frame, w, h);
+    RenderSettings s = settings(w, h, c.k);
+    s.open_sky = c.sky;
+    s.glossy = c.glossy;
+    s.sprite = c.sprite;
+    const auto full = mm::scene::render_museum(cam, s);
+    for (int threads : {1, 3}) {
+      s.threads = threads;
+      const auto depth = mm::scene::render_museum_depth(cam, s);
+      EXPECT_EQ(depth.rays, std::uint64_t(w * h));
+      EXPECT_EQ(depth.color.width * depth.color.height, 0);
+      ASSERT_EQ(depth.depth.width, w);
+      ASSERT_EQ(depth.depth.height, h);
+      ASSERT_EQ(depth.depth.values.size(), full.depth.values.size());
+      int sky = 0;
+      for (std::size_t i = 0; i < full.depth.values.size(); ++i) {
+        const float a = full.depth.values[i], b = depth.depth.values[i];
+        ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "pixel " << i << ": " << a << " vs " << b;
+        sky += std::isinf(a);
+      }
+      if (c.sky || c.sprite) {
+        EXPECT_GT(sky, 0);
+      }
+      EXPECT_EQ(depth.alpha, full.alpha);  // the sprite's alpha; empty otherwise
+    }
+  }
+  RenderSettings bad = settings(0, 10, 1);
+  EXPECT_THROW(mm::scene::render_museum_depth(path_camera(mm::scene::PathKind::walk, 9, 0, 8, 8), bad),
                std::invalid_argument);
 }
 

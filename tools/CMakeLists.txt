@@ -16,7 +16,7 @@ target_link_libraries(mm_scene_writer PUBLIC mm_scene PRIVATE mm_imageio nlohman
 mm_project_warnings(mm_scene_writer)
 
 add_executable(mmscene mmscene.cpp)
-target_link_libraries(mmscene PRIVATE mm_scene_writer mm_input CLI11::CLI11)
+target_link_libraries(mmscene PRIVATE mm_scene_writer mm_input mm_imageio CLI11::CLI11 nlohmann_json::nlohmann_json)
 mm_project_warnings(mmscene)
 
 # On the public C API only (motion blur, downsampling, Y4M output).
@@ -30,6 +30,12 @@ add_executable(mmenc mmenc.cpp mmenc_options.cpp mmenc_jobs.cpp)
 target_link_libraries(mmenc PRIVATE mm_encoder mm_input mm_imageio mm_bitstream CLI11::CLI11 nlohmann_json::nlohmann_json
   Threads::Threads)
 mm_project_warnings(mmenc)
+
+# Which frames to render in full and which pixels of the others (issue 18),
+# from cameras and depth alone.
+add_executable(mmplan mmplan.cpp)
+target_link_libraries(mmplan PRIVATE mm_encoder mm_input mm_imageio CLI11::CLI11 nlohmann_json::nlohmann_json)
+mm_project_warnings(mmplan)
 
 add_executable(mmdec mmdec.cpp mmdec_options.cpp)
 target_link_libraries(mmdec PRIVATE mm_decoder mm_cli_common mm_input mm_imageio mm_analysis_stream CLI11::CLI11

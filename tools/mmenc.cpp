@@ -108,8 +108,15 @@ mm::enc::FrameSource source_of(const mm::input::SequenceInfo& seq, std::size_t f
   source.lattice = [&seq, first](std::size_t i) {
     return std::pair{seq.frames[first + i].lattice_col, seq.frames[first + i].lattice_row};
   };
-  if (std::any_of(seq.frames.begin(), seq.frames.end(), [](const auto& f) { return !f.rendered(); }))
+  if (std::any_of(seq.frames.begin(), seq.frames.end(), [](const auto& f) { return !f.rendered(); })) {
     source.rendered = [&seq, first](std::size_t i) { return seq.frames[first + i].rendered(); };
+    // A cheap depth pass: the encoder finds the surfaces no keyframe sees.
+    source.depth_only = [&seq, first](std::size_t i, mm::DepthImage& depth) {
+      if (seq.frames[first + i].depth_path.empty()) return false;
+      depth = mm::input::load_depth(seq, first + i);
+      return true;
+    };
+  }
   return source;
 }
 
@@ -173,8 +180,11 @@ class MaskWriter {
     for (std::size_t p = 0; p < m.reasons.size(); ++p)
       if (m.reasons[p]) std::fill_n(&image.pixels[3 * p], 3, std::uint8_t{255});
     mm::io::write_png(dir_ / frame_file(first_ + i), image);
-    frames_.push_back(
-        {{"frame", first_ + i}, {"holes", m.holes}, {"disagree", m.disagree}, {"total", m.total}});
+    frames_.push_back({{"frame", first_ + i},
+                       {"holes", m.holes},
+                       {"disagree", m.disagree},
+                       {"unseen", m.unseen},
+                       {"total", m.total}});
     total_ += m.total;
   }
   void finish(double disagreement_levels) const {

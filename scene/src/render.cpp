@@ -40,6 +40,24 @@ std::uint8_t to_byte(double v) {
   return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
 }
 
+// The depth ray through pixel (x, y)'s centre: its hit and planar depth. The
+// ray direction has camera-space z = -1, so the hit distance t is the planar
+// depth. The full render and the depth-only pass both take depth from here.
+struct CentreSample {
+  Ray ray;
+  Hit hit;
+  bool hit_any = false;
+  float depth = kSkyDepth;
+};
+CentreSample trace_centre(const Museum& scene, const Camera& cam, const glm::dvec3& eye, bool sprite, int x,
+                          int y) {
+  CentreSample c{{eye, ray_direction(cam, x + 0.5, y + 0.5)}, {}, false, kSkyDepth};
+  c.hit.t = std::numeric_limits<double>::infinity();
+  c.hit_any = sprite ? trace_sprite(scene, c.ray, c.hit) : trace(scene, c.ray, c.hit);
+  if (c.hit_any) c.depth = float(c.hit.t);
+  return c;
+}
+
 // `mask`: empty (every pixel) or width * height bytes, nonzero = render.
 // Returns the primary rays cast.
 std::uint64_t render_rows(const Camera& cam, const RenderSettings& s, std::span<const std::uint8_t> mask,
@@ -60,15 +78,13 @@ std::uint64_t render_rows(const Camera& cam, const RenderSettings& s, std::span<
         out.alpha[pixel] = 0;
         continue;
       }
-      // Depth at the pixel centre. The ray direction has camera-space z = -1,
-      // so the hit distance t is the planar depth.
-      Hit centre;
-      centre.t = std::numeric_limits<double>::infinity();
-      const Ray centre_ray{eye, ray_direction(cam, x + 0.5, y + 0.5)};
-      const bool hit_centre =
-          s.sprite ? trace_sprite(scene, centre_ray, centre) : trace(scene, centre_ray, centre);
+      // Depth at the pixel centre.
+      const CentreSample c = trace_centre(scene, cam, eye, s.sprite, x, y);
+      const Hit& centre = c.hit;
+      const Ray& centre_ray = c.ray;
+      const bool hit_centre = c.hit_any;
       ++rays;
-      out.depth.at(x, y) = hit_centre ? float(centre.t) : kSkyDepth;
+      out.depth.at(x, y) = c.depth;
       if (masked && !s.sprite) out.alpha[pixel] = 255;
       glm::dvec3 sum(0);
       if (s.sprite) {
@@ -119,15 +135,24 @@ std::uint64_t render_rows(const Camera& cam, const RenderSettings& s, std::span<
   return rays;
 }
 
-RenderedFrame render(const Camera& camera, const RenderSettings& settings, std::span<const std::uint8_t> mask) {
-  if (settings.width < 1 || settings.height < 1 || settings.supersample < 1)
-    throw std::invalid_argument("render_museum: size and supersample must be positive");
-  const std::size_t pixels = std::size_t(settings.width) * std::size_t(settings.height);
-  if (!mask.empty() && mask.size() != pixels)
-    throw std::invalid_argument("render_museum: the mask must have width * height bytes");
-  RenderedFrame out{
-      RgbImage(settings.width, settings.height), DepthImage(settings.width, settings.height), {}};
-  if (settings.sprite || !mask.empty()) out.alpha.assign(pixels, 0);
+// Depth only: the centre ray of every pixel in rows [y0, y1), no shading.
+std::uint64_t depth_rows(const Camera& cam, const RenderSettings& s, int y0, int y1, RenderedFrame& out) {
+  const Museum& scene = museum(s.open_sky);
+  const glm::dvec3 eye(cam.cam_to_world[3]);
+  std::uint64_t rays = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < s.width; ++x) {
+      const CentreSample c = trace_centre(scene, cam, eye, s.sprite, x, y);
+      ++rays;
+      out.depth.at(x, y) = c.depth;
+      if (s.sprite) out.alpha[std::size_t(y) * std::size_t(s.width) + std::size_t(x)] = c.hit_any ? 255 : 0;
+    }
+  return rays;
+}
+
+// Runs rows(y0, y1) over the frame on the settings' threads; the rays cast.
+template <class Rows>
+std::uint64_t run_rows(const RenderSettings& settings, const Rows& rows) {
   int threads = settings.threads > 0 ? settings.threads : int(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, settings.height);
   // Interleaved bands of rows balance the load (the floor is cheaper than objects).
@@ -137,12 +162,30 @@ RenderedFrame render(const Camera& camera, const RenderSettings& settings, std::
   for (int t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
       for (int y0 = t * band; y0 < settings.height; y0 += threads * band)
-        rays[std::size_t(t)] +=
-            render_rows(camera, settings, mask, y0, std::min(y0 + band, settings.height), out);
+        rays[std::size_t(t)] += rows(y0, std::min(y0 + band, settings.height));
     });
   }
   for (std::thread& th : pool) th.join();
-  for (std::uint64_t r : rays) out.rays += r;
+  std::uint64_t total = 0;
+  for (std::uint64_t r : rays) total += r;
+  return total;
+}
+
+void check_settings(const RenderSettings& settings) {
+  if (settings.width < 1 || settings.height < 1 || settings.supersample < 1)
+    throw std::invalid_argument("render_museum: size and supersample must be positive");
+}
+
+RenderedFrame render(const Camera& camera, const RenderSettings& settings, std::span<const std::uint8_t> mask) {
+  check_settings(settings);
+  const std::size_t pixels = std::size_t(settings.width) * std::size_t(settings.height);
+  if (!mask.empty() && mask.size() != pixels)
+    throw std::invalid_argument("render_museum: the mask must have width * height bytes");
+  RenderedFrame out{
+      RgbImage(settings.width, settings.height), DepthImage(settings.width, settings.height), {}};
+  if (settings.sprite || !mask.empty()) out.alpha.assign(pixels, 0);
+  out.rays =
+      run_rows(settings, [&](int y0, int y1) { return render_rows(camera, settings, mask, y0, y1, out); });
   return out;
 }
 
@@ -159,6 +202,14 @@ RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings
                   std::vector<std::uint8_t>(std::size_t(std::max(settings.width, 0)) *
                                             std::size_t(std::max(settings.height, 0)), 0));
   return render(camera, settings, mask);
+}
+
+RenderedFrame render_museum_depth(const Camera& camera, const RenderSettings& settings) {
+  check_settings(settings);
+  RenderedFrame out{RgbImage(), DepthImage(settings.width, settings.height), {}};
+  if (settings.sprite) out.alpha.assign(std::size_t(settings.width) * std::size_t(settings.height), 0);
+  out.rays = run_rows(settings, [&](int y0, int y1) { return depth_rows(camera, settings, y0, y1, out); });
+  return out;
 }
 
 std::vector<SphereShape> museum_spheres() {

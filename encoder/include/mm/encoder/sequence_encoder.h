@@ -16,9 +16,11 @@ namespace mm::enc {
 // What morphing cannot make in a frame that was not rendered: a byte per
 // pixel (row-major), 0 where the synthesis stands, else a set of reasons.
 struct MissingPixels {
-  static constexpr std::uint8_t kHole = 1, kDisagree = 2;
+  // kUnseen: the frame's own depth (FrameSource::depth_only) puts a surface
+  // there that neither keyframe sees.
+  static constexpr std::uint8_t kHole = 1, kDisagree = 2, kUnseen = 4;
   std::vector<std::uint8_t> reasons;
-  std::size_t holes = 0, disagree = 0, total = 0;  // pixels; total: any reason
+  std::size_t holes = 0, disagree = 0, unseen = 0, total = 0;  // pixels with each reason; total: any
 };
 
 struct SequenceSettings {
@@ -101,9 +103,10 @@ struct SequenceSettings {
   std::vector<std::size_t> keyframes;
   // Frames that were not rendered (issue 18): with on_missing_pixels, each
   // such in-between's pixels that morphing cannot make, judged on the
-  // stream as coded: holes (no block reached them), and pixels both sources
-  // see that differ by more than disagreement_levels in some channel (view-
-  // dependent shading, or a surface one source sees wrongly).
+  // stream as coded: holes (no block reached them), pixels both sources see
+  // that differ by more than disagreement_levels in some channel (view-
+  // dependent shading, or a surface one source sees wrongly), and, where the
+  // frame's depth is known, surfaces neither keyframe sees.
   std::function<void(std::size_t frame, const MissingPixels&)> on_missing_pixels;
   int disagreement_levels = 24;
   // Pixels rendered after encoding (FrameSource::sent_pixels) are coded
@@ -131,6 +134,9 @@ struct FrameSource {
   // missing pixels): `color` holds them where `mask` is nonzero. False when
   // the frame has none. Empty: no frame has any.
   std::function<bool(std::size_t, RgbImage& color, std::vector<std::uint8_t>& mask)> sent_pixels;
+  // The depth of a frame that was not rendered, where a cheap pass gave it
+  // (planar, as `load` gives it); false when there is none. Empty: none has.
+  std::function<bool(std::size_t, DepthImage&)> depth_only;
 };
 
 struct SequenceStats {

@@ -50,6 +50,14 @@ RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings
 RenderedFrame render_museum(const Camera& camera, const RenderSettings& settings,
                             std::span<const std::uint8_t> mask);
 
+// Depth only (issue 18's cheap pass, mmscene --depth-only): one primary ray
+// per pixel at its centre and no shading, so `depth` is bit-identical to
+// render_museum's for the same camera and settings (supersample and glossy do
+// not change it; open_sky and sprite do) and `rays` is width * height.
+// `color` is empty (0 x 0); `alpha` is filled for a sprite only, as
+// render_museum fills it.
+RenderedFrame render_museum_depth(const Camera& camera, const RenderSettings& settings);
+
 // The spheres of the museum (the surfaces --glossy makes shiny), for tests
 // that need to know which pixels see one.
 struct SphereShape {
