@@ -49,8 +49,8 @@ inline std::uint8_t add_sample(std::uint8_t p, std::uint8_t d, std::uint8_t resi
 
 }  // namespace
 
-bool add_frame_residual(const bs::FrameResidual& r, RgbImage& frame, std::string& error, int threads) {
-  RgbImage residual;
+bool add_frame_residual(const bs::FrameResidual& r, RgbImage& frame, RgbImage& residual, std::string& error,
+                        int threads) {
   std::string why;
   if (!decode_keyframe(r.residual_codec, r.payload.data(), r.payload.size(), int(r.width), int(r.height),
                        residual, why, threads))
@@ -63,9 +63,14 @@ bool add_frame_residual(const bs::FrameResidual& r, RgbImage& frame, std::string
   return true;
 }
 
-bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
-                           std::size_t size, RgbImage& out, std::string& error, int threads) {
+bool add_frame_residual(const bs::FrameResidual& r, RgbImage& frame, std::string& error, int threads) {
   RgbImage residual;
+  return add_frame_residual(r, frame, residual, error, threads);
+}
+
+bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
+                           std::size_t size, RgbImage& out, RgbImage& residual, std::string& error,
+                           int threads) {
   std::string why;
   if (!decode_keyframe(residual_codec, data, size, prediction.width, prediction.height, residual, why,
                        threads))
@@ -76,6 +81,12 @@ bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_cod
   for (std::size_t i = 0; i < sum.pixels.size(); ++i) sum.pixels[i] = add_sample(p[i], d[i], residual_codec);
   out = std::move(sum);
   return true;
+}
+
+bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
+                           std::size_t size, RgbImage& out, std::string& error, int threads) {
+  RgbImage residual;
+  return add_keyframe_residual(prediction, residual_codec, data, size, out, residual, error, threads);
 }
 
 }  // namespace mm::core

@@ -114,7 +114,7 @@ StreamDecoder::NodeRef StreamDecoder::node_image(std::uint32_t id, std::string& 
       if (!g) return nullptr;
       core::predict_keyframe(ref.image, *g, link.predicted.ref_params, scratch_, prediction_, threads);
       if (!core::add_keyframe_residual(prediction_, link.predicted.residual_codec, link.predicted.residual,
-                                       link.predicted.residual_size, pic.image, why, threads))
+                                       link.predicted.residual_size, pic.image, residual_, why, threads))
         return error = where + why, nullptr;
       pic.depth = ref.depth + 1;
     } else if (!core::decode_keyframe(link.node.keyframe_codec, link.node.payload.data(),
@@ -290,7 +290,7 @@ bool StreamDecoder::decode_frame(std::uint32_t index, RgbImage& out, std::string
     if (!chunk) return error = "frame " + std::to_string(index) + ": its RESD has not arrived", false;
     std::string why;
     if (!bs::read_frame_residual(*chunk, header(), residual, error)) return false;
-    if (!core::add_frame_residual(residual, out, why, threads))
+    if (!core::add_frame_residual(residual, out, residual_, why, threads))
       return error = bs::describe(*chunk, index) + ": " + why, false;
   }
   if (fr.hole_patch_count != 0) clear_transparent(out);  // corrections send colour, not alpha

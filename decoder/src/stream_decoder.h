@@ -84,6 +84,7 @@ class StreamDecoder {
   core::SynthesisScratch scratch_;
   RgbImage mosaic_;      // a hole patch's decoded tiles
   RgbImage prediction_;  // a predicted keyframe's prediction
+  RgbImage residual_;    // a residual's decoded picture (predicted keyframes, RESD)
   std::vector<std::uint8_t> alpha_;
 };
 

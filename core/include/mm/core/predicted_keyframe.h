@@ -42,4 +42,12 @@ bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_cod
 bool add_frame_residual(const bs::FrameResidual& residual, RgbImage& frame, std::string& error,
                         int threads = 1);
 
+// The same, decoding the residual picture into `residual` (a decoder's
+// scratch, so a sequence allocates it once rather than per frame).
+bool add_keyframe_residual(const RgbImage& prediction, std::uint8_t residual_codec, const std::uint8_t* data,
+                           std::size_t size, RgbImage& out, RgbImage& residual, std::string& error,
+                           int threads = 1);
+bool add_frame_residual(const bs::FrameResidual& residual, RgbImage& frame, RgbImage& residual_picture,
+                        std::string& error, int threads = 1);
+
 }  // namespace mm::core
