@@ -213,3 +213,10 @@ mm_add_test(render_planner_test SOURCES render_planner_test.cpp LIBS mm_encoder 
 add_test(NAME mmplan_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmplan_cli_test.sh
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmplan_cli_work)
 set_tests_properties(mmplan_cli PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# mmsparse (issue 18): the whole render-less loop in one command on a small
+# glossy walk: fewer pixels rendered, masked pixels exact against the full
+# render, a re-run does nothing, an interrupted run resumes, errors explained.
+add_test(NAME mmsparse_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mmsparse_cli_test.sh
+  ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/mmsparse_work)
+set_tests_properties(mmsparse_cli PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -333,6 +333,36 @@ TEST(RenderPlanner, ArcsOfOneFrame) {
   expect_well_formed(plan(seq, 12, 1), 12, 1, 96 * 64);  // every frame a keyframe
 }
 
+// The pixels an arc renders: its end keyframe and its in-betweens' unseen.
+std::size_t arc_pixels(Sequence& seq, std::size_t k, std::size_t b) {
+  std::size_t total = std::size_t(seq.w) * std::size_t(seq.h);
+  const mm::DepthImage dk = seq.depth(k), db = seq.depth(b);
+  std::vector<std::uint8_t> unseen;
+  for (std::size_t f = k + 1; f < b; ++f) {
+    const mm::DepthImage df = seq.depth(f);
+    mm::enc::unseen_pixels(&df, seq.camera(f), seq.w, seq.h, {{&dk, seq.camera(k)}, {&db, seq.camera(b)}}, {},
+                           unseen);
+    total += count(unseen);
+  }
+  return total;
+}
+
+// The last frame is a keyframe whatever it costs, so a greedy walk can end on
+// a short arc (a walk of 17 frames planned 0, 15, 16): the plan ends that way
+// only where reaching the last frame at once renders more.
+TEST(RenderPlanner, NoShortLastArcThatCostsMore) {
+  for (int frames : {17, 24}) {
+    Sequence seq = path_sequence(PathKind::walk, frames, 80, 48);
+    const std::vector<std::size_t> keys = plan(seq, std::size_t(frames), 64).keyframes;
+    ASSERT_GE(keys.size(), 2u);
+    if (keys.size() < 3) continue;
+    const std::size_t a = keys[keys.size() - 3], b = keys[keys.size() - 2], last = keys.back();
+    if (last - b > b - a) continue;
+    EXPECT_LT(arc_pixels(seq, a, b) + arc_pixels(seq, b, last), arc_pixels(seq, a, last))
+        << frames << " frames: ends " << a << ", " << b << ", " << last;
+  }
+}
+
 TEST(RenderPlanner, StillCameraNeedsFirstAndLastOnly) {
   Sequence seq = path_sequence(PathKind::still, 40, 64, 40);
   const mm::enc::RenderPlan p = plan(seq, 40, 8);  // longer than max_keyint: still frames do not count

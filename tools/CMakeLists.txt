@@ -56,3 +56,9 @@ if(TARGET SDL2::SDL2)
 else()
   message(STATUS "SDL2 not found: mmplay is not built")
 endif()
+
+# mmsparse (issue 18): the render-less loop in one command, a Python 3 script
+# (standard library only) beside the tools it calls. Copied at configure time,
+# and again whenever tools/mmsparse.py changes (cmake re-runs).
+configure_file(mmsparse.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/mmsparse COPYONLY
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

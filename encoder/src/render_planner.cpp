@@ -144,6 +144,13 @@ std::pair<std::size_t, Arc> Planner::next_keyframe(std::size_t k) {
       (left ? lo : hi) = m;
     }
   }
+  // The last frame is a keyframe whatever it costs: where the best arc
+  // would leave a remainder no longer than itself, reaching the last frame
+  // at once can render fewer pixels in all than that arc and a short one.
+  if (best < last_ && last_ <= limit && last_ - best <= best - k) {
+    const double two_arcs = cost(best) * double(best - k) + evaluate(best, last_).cost * double(last_ - best);
+    if (cost(last_) * double(last_ - k) <= two_arcs) best = last_;
+  }
   return {best, std::move(tried.at(best))};
 }
 

@@ -6,7 +6,7 @@
 # "planar"). The scene is built here, so no asset is needed: a textured ground,
 # boxes, spheres, a torus, thin poles and a wire, under an open sky (depth
 # 1e10), with a curved camera path (an arc whose radius and height change).
-#   blender -b -P render_scene.py -- --out DIR [--frames 24] [--size 320x240]
+#   blender -b -P render_scene.py -- --out DIR [--frames 24] [--size 320x240] [--seed 0]
 #           [--samples 16] [--point-sampled] [--path arc|crane|still]
 #           [--only-frames LIST] [--depth-only | --pixels MASKDIR]
 #
@@ -63,6 +63,9 @@ ap.add_argument("--samples", type=int, default=16)
 ap.add_argument("--point-sampled", action="store_true",
                 help="every sample at the pixel centre (no pixel filter): aliased, like a point-sampling renderer")
 ap.add_argument("--path", default="arc", choices=["arc", "crane", "still"])
+ap.add_argument("--seed", type=int, default=0,
+                help="Cycles' sampling seed: two renders with different seeds differ only by noise, "
+                     "whose PSNR is the render's noise floor")
 ap.add_argument("--only-frames", metavar="LIST",
                 help="render only these frames, e.g. 0,8,16 or 0-4,9; the others are cameras only")
 ap.add_argument("--depth-only", action="store_true",
@@ -221,7 +224,7 @@ scene.cycles.samples = args.samples
 # from frame to frame, which no interpolation can predict (more samples
 # lower it).
 scene.cycles.use_denoising = False
-scene.cycles.seed = 0
+scene.cycles.seed = args.seed
 scene.cycles.use_animated_seed = False
 scene.render.filter_size = 0.01 if args.point_sampled else 1.5
 scene.cycles.max_bounces = 4
