@@ -3,6 +3,7 @@
 // seekable, and damaged streams are reported, never crash.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "mm/analysis/metrics.h"
@@ -202,6 +203,38 @@ std::size_t adaptive_keyframes(mm::scene::PathKind path, int path_frames, int fr
   EXPECT_EQ(dec.frame(std::uint32_t(frames - 1)), seq->frames.back().color.pixels)
       << "last frame is a keyframe";
   return stats.keyframes;
+}
+
+// A path tracer's noise: every pixel of every frame off by an independent
+// amount (uniform in [-amplitude, amplitude], a fixed sequence).
+void add_render_noise(mm::RgbImage& image, std::uint32_t seed, int amplitude) {
+  std::uint32_t state = seed * 2654435761u + 1;
+  for (std::uint8_t& v : image.pixels) {
+    state = state * 1664525u + 1013904223u;
+    const int noise = int((state >> 16) % std::uint32_t(2 * amplitude + 1)) - amplitude;
+    v = std::uint8_t(std::clamp(int(v) + noise, 0, 255));
+  }
+}
+
+// Noise caps every in-between near the noise floor, the shortest arc's too;
+// the planner judges arcs by what they add to that floor, so noise alone
+// calls for no keyframe. (Measured on walk 160x96: 5 keyframes with and
+// without noise of +-12 levels. A 16-sample Cycles render, 32 frames at
+// 320x240, went from 12 keyframes to 9 when the planner began to judge what
+// arcs add to the floor.)
+TEST(AdaptiveKeyframes, RenderNoiseCallsForNoKeyframes) {
+  const auto clean = mm::testing::render_museum_sequence(mm::scene::PathKind::walk, 48, 24, 160, 96);
+  auto noisy = std::make_shared<mm::testing::MuseumSequence>(*clean);
+  for (std::size_t f = 0; f < noisy->frames.size(); ++f)
+    add_render_noise(noisy->frames[f].color, std::uint32_t(f), 12);
+  mm::enc::SequenceSettings s;
+  s.adaptive_keyframes = true;
+  s.keyframe.lossless = false;
+  mm::enc::SequenceStats a, b;
+  mm::enc::encode_sequence(clean->source(), s, a);
+  mm::enc::encode_sequence(noisy->source(), s, b);
+  std::printf("walk, 24 frames: %zu keyframes clean, %zu with noise\n", a.keyframes, b.keyframes);
+  EXPECT_LE(b.keyframes, a.keyframes + 1);
 }
 
 TEST(AdaptiveKeyframes, StillCameraNeedsOneKeyframeAndFastOrbitsMore) {

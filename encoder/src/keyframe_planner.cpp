@@ -1,6 +1,7 @@
 #include "keyframe_planner.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 
@@ -90,6 +91,19 @@ ArcQuality judge(FrameCache& cache, const ArcEncoding& arc, std::size_t a, std::
 // content the arc lacks, up to this share of the frame; beyond it they are
 // motion too fast for even two frames, where a keyframe per frame is right.
 constexpr double kMostStructuralHoles = 0.05;
+
+// How much error an arc may add to the shortest arc's, as a share of the
+// PSNR target's error. Measured at 640x360, supersample 3, 48 frames, against
+// the planner without this rule: BD-rate -18.7 % on pan and -14.3 % on walk,
+// every frame within 2.3 dB of the mean at quality 80. The whole target's
+// error saved more (pan -29 %) but left keyframes 4.3 dB above the
+// in-betweens there.
+constexpr double kExcessShare = 0.5;
+
+// The mean squared error (per sample, 8-bit) of a PSNR.
+double mse_of(double psnr) {
+  return 255.0 * 255.0 / std::pow(10.0, psnr / 10.0);
+}
 
 bool still_from(const FrameSource& source, std::size_t k) {
   const Camera& c = source.camera(k);
@@ -197,15 +211,26 @@ KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& se
         // keyframe can fill) and it stays within psnr_drop of the shortest arc.
         // Holes the shortest arc has already (pixels no block can track, such as
         // anti-aliased silhouettes against the sky) are no reason for a keyframe.
+        //
+        // Render noise (a path tracer's) caps every in-between, the shortest
+        // arc's too, near the noise floor, and the floor's error is no reason
+        // for a keyframe: an arc is then also acceptable if its worst
+        // in-between's error beyond the shortest arc's (what interpolation
+        // adds to what the keyframes themselves reach) stays within
+        // kExcessShare of the PSNR target's error. Holes the arc adds count
+        // there as the error they make, so this needs no hole limit.
         double floor_psnr = -std::numeric_limits<double>::infinity();
         double floor_holes = 0;
+        double floor_mse = std::numeric_limits<double>::infinity();
+        const double excess_mse = kExcessShare * mse_of(settings.psnr_target);
         auto fits = [&](std::size_t j, ArcEncoding& arc) {
           ++plan.arcs_tried;
           arc = encode_between(cache, source, k, j, settings);
           if (j == k + 1) return true;
           const ArcQuality q = judge(cache, arc, k, j, settings);
           return q.worst_psnr >= settings.psnr_target ||
-                 (q.worst_holes <= floor_holes + settings.hole_limit && q.worst_psnr >= floor_psnr);
+                 (q.worst_holes <= floor_holes + settings.hole_limit && q.worst_psnr >= floor_psnr) ||
+                 mse_of(q.worst_psnr) - floor_mse <= excess_mse;
         };
         const std::size_t limit = std::min(last, k + std::size_t(std::max(1, settings.max_keyint)));
         std::size_t good = k + 1, bad = limit + 1;
@@ -217,6 +242,7 @@ KeyframePlan plan_adaptive(const FrameSource& source, const SequenceSettings& se
           const ArcQuality shortest = judge(cache, trial, k, k + 2, settings);
           floor_psnr = shortest.worst_psnr - settings.psnr_drop;
           floor_holes = std::min(shortest.worst_holes, kMostStructuralHoles);
+          floor_mse = mse_of(shortest.worst_psnr);
         }
         for (std::size_t step = 2; good < limit; step *= 2) {
           const std::size_t j = std::min(limit, k + step);

@@ -32,7 +32,10 @@ struct SequenceSettings {
   // well below the keyframes), while any in-between misses at most
   // hole_limit more of the frame than the shortest arc from the same
   // keyframe does (holes that arc has are untrackable pixels, counted up to
-  // 5%) and it stays within psnr_drop dB of that arc.
+  // 5%) and it stays within psnr_drop dB of that arc; or while its worst
+  // in-between's error beyond that arc's (what interpolation adds to the
+  // noise floor a path tracer's renders leave) stays within half the
+  // error of psnr_target.
   bool adaptive_keyframes = false;
   // With adaptive_keyframes: place them by rate and distortion instead (the
   // arc length with the lowest cost per frame at the keyframe codec's
