@@ -25,6 +25,34 @@ std::vector<Camera> node_targets(const FrameSource& source, const std::vector<st
   return targets;
 }
 
+// With frame residuals, how coarse the geometry may be at a keyframe
+// quality: the planes' disparity step and a factor on the quadtree's
+// threshold. The blurrier the keyframes, the less a misplaced pixel costs
+// and the more of the stream the maps are (orbit at quality 5: 24 of 36 KB,
+// and no residual pays), so the planes coarsen as the quality falls. Bytes
+// at equal PSNR against 1/4 px and threshold 1, orbit / walk (640x360,
+// supersample 3, 48 frames; bench/results/geometry-step-2026-12-25):
+//   q5:  4 px x4  -36.6 / -24.7 %  (8 px x4: -40.7 / -26.8 %, 0.2 dB below
+//                                   the curve's lowest point)
+//   q20: 4 px x4  -21.2 / -13.9 %  (2 px x2: -17.4 / -12.7 %)
+//   q35: 2 px x2   -9.9 /  -6.7 %  (2 px x1: -8.4 / -7.3 %, 4 px x2: -4.6 / -5.0 %)
+//   q50: 1 px x1   -0.9 /  -3.9 %  (2 px: +4.0 / -3.2 %, 1/2 px: -1.8 / -2.6 %)
+//   q65: 1/4 px                    (1/2 px: +0.4 / -1.0 %, 1 px: +3.2 / -1.0 %)
+//   q80: 1/4 px                    (1/2 px: -0.4 / +0.2 %, 1 px: +2.3 / +1.4 %)
+//   q95: 1/4 px                    (1/2 px: +0.7 / +0.2 %)
+// planarise_plan fits at settings.keyframe.quality; a --psnr-target or
+// --bitrate search fits once per geometry_class it tries, so it ends on the
+// stream a plain encode at the quality it found gives.
+struct GeometryCoarseness {
+  double step_px, threshold_scale;
+};
+GeometryCoarseness coarseness_for(int quality) {
+  if (quality < 28) return {4.0, 4.0};
+  if (quality < 43) return {2.0, 2.0};
+  if (quality < 58) return {1.0, 1.0};
+  return {0.25, 1.0};
+}
+
 // The arc from cams[0] to cams[1] as a motion_model 2 face drawing the two
 // geometries, if every camera's params fit the syntax.
 bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, double unit, int width,
@@ -62,7 +90,17 @@ bool planar_face(const Camera cams[2], const std::vector<Camera>& inbetween, dou
   return true;
 }
 
+bool coarsens(const SequenceSettings& settings) {
+  return settings.frame_residuals && !settings.keyframe.lossless && !settings.alpha;
+}
+
 }  // namespace
+
+int geometry_class(const SequenceSettings& settings, int quality) {
+  if (!coarsens(settings)) return 0;
+  const GeometryCoarseness c = coarseness_for(quality);
+  return int(c.step_px * 16) * 64 + int(c.threshold_scale * 4);
+}
 
 std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const SequenceSettings& settings,
                                              KeyframePlan& plan,
@@ -78,10 +116,13 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
   NodeGeometrySettings gs;
   gs.threshold_px = settings.arc.threshold_px;
   // Frame residuals correct what a coarser plane misplaces for fewer bits
-  // than the plane's precision costs in every GEOM (measured at 640x360:
-  // 1/4 px steps save 1-8 % of the stream at the same PSNR, 1/2 px lose at
-  // quality 80); without them the in-betweens keep 1/16 px.
-  if (settings.frame_residuals && !settings.keyframe.lossless && !settings.alpha) gs.disparity_step_px = 0.25;
+  // than the plane's precision costs in every GEOM; without them the
+  // in-betweens keep 1/16 px.
+  if (coarsens(settings)) {
+    const GeometryCoarseness c = coarseness_for(settings.keyframe.quality);
+    gs.disparity_step_px = c.step_px;
+    gs.threshold_px *= c.threshold_scale;
+  }
   gs.max_block_log2 = settings.geometry_max_block_log2;
   gs.unit = geometry_unit(depth_of);
   gs.alpha = settings.alpha;

@@ -20,4 +20,9 @@ std::vector<bs::NodeGeometry> planarise_plan(const FrameSource& source, const Se
                                              KeyframePlan& plan,
                                              const std::function<void(std::size_t)>& done = {});
 
+// Which geometry planarise_plan fits at keyframe quality `quality` (it
+// coarsens as the quality falls, with frame residuals): equal classes give
+// equal geometry, so a quality search fits each class once.
+int geometry_class(const SequenceSettings& settings, int quality);
+
 }  // namespace mm::enc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <stdexcept>
 
@@ -37,7 +38,15 @@ std::vector<std::size_t> keyframe_positions(std::size_t frame_count, int keyint)
 
 namespace {
 
+// A plan with its arcs drawn over the geometry fitted at some keyframe
+// quality (planar_sequence.h), which the stream then carries.
+struct ShapedPlan {
+  KeyframePlan plan;
+  std::vector<bs::NodeGeometry> geometry;
+};
+
 struct CodedSequence {
+  const ShapedPlan* shape = nullptr;
   std::vector<EncodedKeyframe> keyframes;
   Corrections corrections;
   // Each frame's squared error as a decoder will show it (NaN: not measured).
@@ -271,13 +280,24 @@ void check_settings(const FrameSource& source, const SequenceSettings& settings)
 class PlanCoder {
  public:
   PlanCoder(const FrameSource& source, const SequenceSettings& settings, const KeyframePlan& plan,
-            const std::vector<bs::NodeGeometry>& geometry, const HolePatchPrice& price, SequenceStats& stats)
-      : source_(source),
-        settings_(settings),
-        plan_(plan),
-        geometry_(geometry),
-        price_(price),
-        stats_(stats) {}
+            const HolePatchPrice& price, SequenceStats& stats)
+      : source_(source), settings_(settings), plan_(plan), price_(price), stats_(stats) {}
+
+  // The plan drawn over the geometry of keyframe quality `quality`, fitted
+  // the first time its class is asked for.
+  const ShapedPlan& shape_for(int quality) {
+    const int key = settings_.planar_geometry ? geometry_class(settings_, quality) : -1;
+    auto it = shapes_.find(key);
+    if (it != shapes_.end()) return it->second;
+    ShapedPlan& shape = shapes_[key];
+    shape.plan = plan_;
+    if (settings_.planar_geometry) {
+      SequenceSettings at = settings_;
+      at.keyframe.quality = quality;
+      shape.geometry = planarise_plan(source_, at, shape.plan);
+    }
+    return shape;
+  }
 
   // At `ks`, keyframe choices at the keyframe codec's own slope `lambda`
   // there. Residuals compete with the keyframes' quality, whose bits also
@@ -294,7 +314,9 @@ class PlanCoder {
 
   std::size_t stream_size(const CodedSequence& c) const {
     SequenceStats scratch;
-    return write_stream(source_, settings_, plan_, c.keyframes, geometry_, scratch, c.corrections).size();
+    return write_stream(source_, settings_, c.shape->plan, c.keyframes, c.shape->geometry, scratch,
+                        c.corrections)
+        .size();
   }
 
   // The quality in [0, 100] that `meets` accepts, the lowest one when
@@ -335,15 +357,17 @@ class PlanCoder {
                           const std::function<void(std::size_t)>& keyed,
                           const std::function<void(std::size_t)>& corrected) {
     CodedSequence c;
+    c.shape = &shape_for(ks.quality);
+    const KeyframePlan& plan = c.shape->plan;
+    const std::vector<bs::NodeGeometry>& geometry = c.shape->geometry;
     c.frame_sse.assign(source_.frame_count, std::nan(""));
-    c.keyframes =
-        code_keyframes(source_, plan_, geometry_, ks, settings_, lambda, stats_, c.frame_sse, keyed);
+    c.keyframes = code_keyframes(source_, plan, geometry, ks, settings_, lambda, stats_, c.frame_sse, keyed);
     // Residuals need the in-betweens synthesised; so does measuring them.
     if (patches_wanted_ || residuals || measuring_ || residuals_wanted_ || source_.sent_pixels) {
       const CorrectionPrices prices{patches_wanted_, residuals, price_, residual_lambda};
-      c.corrections = plan_corrections(source_, settings_, ks, plan_, c.keyframes, geometry_, prices, stats_,
+      c.corrections = plan_corrections(source_, settings_, ks, plan, c.keyframes, geometry, prices, stats_,
                                        c.frame_sse, corrected);
-      tail_sse(source_, plan_, c.keyframes, geometry_, c.frame_sse);
+      tail_sse(source_, plan, c.keyframes, geometry, c.frame_sse);
     }
     return c;
   }
@@ -368,8 +392,8 @@ class PlanCoder {
 
   const FrameSource& source_;
   const SequenceSettings& settings_;
-  const KeyframePlan& plan_;
-  const std::vector<bs::NodeGeometry>& geometry_;
+  const KeyframePlan& plan_;          // the keyframes and arcs, before any geometry
+  std::map<int, ShapedPlan> shapes_;  // by geometry class
   const HolePatchPrice& price_;
   SequenceStats& stats_;
   const bool patches_wanted_ = settings_.hole_patches && settings_.target_bytes == 0;
@@ -402,9 +426,7 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
       plan_keyframes(source, settings, {stats.rd_lambda, price.bits_per_px, price.coded_sse_per_px},
                      [&](std::size_t k) { report(k / 2); });
   record_plan(source, settings, plan, stats);
-  std::vector<bs::NodeGeometry> geometry;
-  if (settings.planar_geometry) geometry = planarise_plan(source, settings, plan);
-  PlanCoder coder(source, settings, plan, geometry, price, stats);
+  PlanCoder coder(source, settings, plan, price, stats);
   CodedSequence coded;
   const auto searched = [&](int step) { report(std::min(total, total * std::size_t(8 + step) / 16)); };
   if (settings.target_psnr > 0) {
@@ -430,11 +452,12 @@ std::vector<std::uint8_t> encode_sequence(const FrameSource& source, const Seque
         [&](std::size_t k) { report(total / 2 + (plan.keys[k] + 1) / 4); },
         [&](std::size_t f) { report(total * 3 / 4 + f / 4); });
   }
+  const ShapedPlan& shape = *coded.shape;
   std::vector<std::uint8_t> bytes =
-      write_stream(source, settings, plan, coded.keyframes, geometry, stats, coded.corrections);
+      write_stream(source, settings, shape.plan, coded.keyframes, shape.geometry, stats, coded.corrections);
   stats.encoder_psnr = sequence_psnr(source, coded.frame_sse);
   if (settings.on_missing_pixels)
-    report_missing_pixels(source, settings, plan, coded.keyframes, geometry, stats);
+    report_missing_pixels(source, settings, shape.plan, coded.keyframes, shape.geometry, stats);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report(total);
   return bytes;
