@@ -64,6 +64,15 @@ mm::enc::FrameSource sparse_source(const Scene& scene) {
   return source;
 }
 
+// mmenc's defaults for such a sequence: --keyint auto (the rendered frames
+// become the keyframes) and lossy keyframes.
+mm::enc::SequenceSettings sparse_settings() {
+  mm::enc::SequenceSettings s;
+  s.adaptive_keyframes = true;
+  s.keyframe.lossless = false;
+  return s;
+}
+
 struct Encoded {
   std::vector<std::uint8_t> bytes;
   mm::enc::SequenceStats stats;
@@ -89,9 +98,7 @@ int max_channel_difference(const RgbImage& a, const RgbImage& b, std::size_t p) 
 
 TEST(RenderLess, FramesThatWereNotRenderedAreCamerasOnly) {
   const Scene& scene = walk_scene();
-  mm::enc::SequenceSettings settings;  // --keyint auto: the rendered frames become the keyframes
-  settings.adaptive_keyframes = true;
-  settings.keyframe.lossless = false;
+  const mm::enc::SequenceSettings settings = sparse_settings();
   const Encoded e = encode(sparse_source(scene), settings);
   EXPECT_EQ(e.stats.keyframe_indices, (std::vector<std::size_t>{0, 8, 16}));
   EXPECT_EQ(e.stats.rendered_frames, 3u);
@@ -162,9 +169,7 @@ MaskCoverage coverage(const Scene& scene, const Encoded& e) {
 // ball, a thin rope): no rule that sees only the keyframes can find it.
 TEST(RenderLess, MasksHoldThePixelsMorphingGetsWrong) {
   const Scene& scene = walk_scene();
-  mm::enc::SequenceSettings settings;
-  settings.adaptive_keyframes = true;
-  settings.keyframe.lossless = false;
+  mm::enc::SequenceSettings settings = sparse_settings();
   const Encoded e = encode(sparse_source(scene), settings);
   const MaskCoverage c = coverage(scene, e);
   std::printf("masked %zu of %zu pixels; off by > %d: %zu, of them masked %zu; worst unmasked %d\n", c.masked,
@@ -185,9 +190,7 @@ TEST(RenderLess, MasksHoldThePixelsMorphingGetsWrong) {
 // more than 48 levels: the codec's holes already hold the disocclusions.
 TEST(RenderLess, DepthOfTheInBetweensFindsWhatNoKeyframeSees) {
   const Scene& scene = walk_scene();
-  mm::enc::SequenceSettings settings;
-  settings.adaptive_keyframes = true;
-  settings.keyframe.lossless = false;
+  mm::enc::SequenceSettings settings = sparse_settings();
   const Encoded without = encode(sparse_source(scene), settings);
   mm::enc::FrameSource source = sparse_source(scene);
   source.depth_only = [&scene](std::size_t f, mm::DepthImage& depth) {
@@ -219,9 +222,7 @@ TEST(RenderLess, DepthOfTheInBetweensFindsWhatNoKeyframeSees) {
 
 TEST(RenderLess, SentPixelsDecodeExactly) {
   const Scene& scene = walk_scene();
-  mm::enc::SequenceSettings settings;
-  settings.adaptive_keyframes = true;
-  settings.keyframe.lossless = false;
+  mm::enc::SequenceSettings settings = sparse_settings();
   const Encoded first = encode(sparse_source(scene), settings);
   // Render the missing pixels, as mmscene --pixels would.
   std::map<std::size_t, mm::scene::RenderedFrame> sent;
